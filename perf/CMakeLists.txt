@@ -1,0 +1,6 @@
+find_package(benchmark REQUIRED)
+file(GLOB GRANFLOW_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(GRANFLOW_BENCH_SOURCES)
+  add_executable(granflow_bench ${GRANFLOW_BENCH_SOURCES})
+  target_link_libraries(granflow_bench PRIVATE granflow_core benchmark::benchmark)
+endif()

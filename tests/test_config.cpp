@@ -102,6 +102,30 @@ TEST(Config, SyntaxErrorNamesFileAndLine) {
   EXPECT_NE(msg.find("TOML syntax error"), std::string::npos) << msg;
 }
 
+// toml++ 3.3 has undefined behaviour on some non-ASCII characters outside strings; the guard
+// turns those into ordinary syntax errors while keeping UTF-8 in strings and comments.
+TEST(Config, NonAsciiOnlyInStringsAndComments) {
+  const Params p = validate("# Größe Φ\n[case]\nname = \"Φ § café\"\n");
+  EXPECT_EQ(p.str("case.name"), "Φ § café");
+  EXPECT_EQ(p.where("case.name").str(), "case.toml:3:8");
+  EXPECT_EQ(input_error([] { validate("[physics]\nΦ0 = 0.5\n"); }),
+            "case.toml:2:1: TOML syntax error: character U+03A6 is only allowed in strings and "
+            "comments");
+  EXPECT_EQ(input_error([] { validate("[physics]\nPhi0 = 0.5 §\n"); }),
+            "case.toml:2:12: TOML syntax error: character U+00A7 is only allowed in strings and "
+            "comments");
+  const auto quoted = input_error([] { validate("[grid]\n\"n§\" = 1\n"); });
+  EXPECT_NE(
+      quoted.find("case.toml:2:3: TOML syntax error: character U+00A7 is not allowed in keys"),
+      std::string::npos)
+      << quoted;
+  const auto continued = input_error([] { validate("[case]\nname = \"\"\"\\\n§\"\"\"\n"); });
+  EXPECT_NE(continued.find("case.toml:3:1:"), std::string::npos) << continued;
+  // Not UTF-8 at all: toml++ itself reports it.
+  EXPECT_NE(input_error([] { validate("[case]\nname = \"\xff\"\n"); }).find("case.toml:2:"),
+            std::string::npos);
+}
+
 TEST(Config, KeyGivenAsValueAndTableIsAnError) {
   const auto msg = input_error([] { validate("[grid]\nnx = 3\n[grid.nx]\na = 1\n"); });
   EXPECT_NE(msg.find("case.toml:3:"), std::string::npos) << msg;
@@ -225,7 +249,8 @@ TEST(Config, OverrideWinsOverFileAndNamesItself) {
 }
 
 TEST(Config, OverrideTakesUnquotedTextForStringKeysOnly) {
-  const Params p = validate("", {"flow.viscous_stress=gradient", "case.name=2024", "case.scene=haff"});
+  const Params p =
+      validate("", {"flow.viscous_stress=gradient", "case.name=2024", "case.scene=haff"});
   EXPECT_EQ(p.str("flow.viscous_stress"), "gradient");
   EXPECT_EQ(p.str("case.name"), "2024");
   EXPECT_EQ(p.str("case.scene"), "haff");

@@ -4,9 +4,9 @@
 #include <fstream>
 #include <sstream>
 #include <string_view>
-#include <toml++/toml.h>
 
 #include "config/schema.hpp"
+#include "config/toml_guard.hpp"
 #include "core/errors.hpp"
 
 namespace gf::config {
@@ -101,7 +101,7 @@ bool usable_unquoted(const std::string& text) {
     if ((u < 0x20 && c != '\t') || u == 0x7f) return false;
   }
   try {  // toml++ checks the UTF-8.
-    const toml::table checked = toml::parse("v = " + quote_string(text), std::string_view("--set"));
+    const toml::table checked = parse_toml_guarded("v = " + quote_string(text), "--set");
     (void)checked;
   } catch (const toml::parse_error&) {
     return false;
@@ -127,7 +127,7 @@ std::vector<RawEntry> parse_override(std::size_t index, const std::string& text)
 
   std::vector<RawEntry> out;
   try {
-    const toml::table parsed = toml::parse("v = " + value_text, std::string_view(where.source));
+    const toml::table parsed = parse_toml_guarded("v = " + value_text, where.source);
     const toml::node* node = parsed.get("v");
     if (parsed.size() != 1 || node == nullptr)
       malformed(where, key + ": the value is not a single TOML value");
@@ -178,7 +178,7 @@ RawCase RawCase::from_string(const std::string& toml_text, const std::string& so
                              const std::vector<std::string>& overrides) {
   RawCase rc;
   try {
-    const toml::table root = toml::parse(toml_text, std::string_view(source_name));
+    const toml::table root = parse_toml_guarded(toml_text, source_name);
     for (auto&& [k, node] : root)
       flatten(key_part(k.str()), position_of(k.source(), source_name), node, source_name, nullptr,
               rc.entries_);
@@ -186,10 +186,11 @@ RawCase RawCase::from_string(const std::string& toml_text, const std::string& so
     syntax_error(err, source_name);
   }
   // toml++ keeps tables sorted by key; messages read better in file order.
-  std::stable_sort(rc.entries_.begin(), rc.entries_.end(), [](const RawEntry& a, const RawEntry& b) {
-    return std::pair(a.key_where.line, a.key_where.column) <
-           std::pair(b.key_where.line, b.key_where.column);
-  });
+  std::stable_sort(rc.entries_.begin(), rc.entries_.end(),
+                   [](const RawEntry& a, const RawEntry& b) {
+                     return std::pair(a.key_where.line, a.key_where.column) <
+                            std::pair(b.key_where.line, b.key_where.column);
+                   });
 
   std::string problems;
   for (std::size_t n = 0; n < overrides.size(); ++n) {

@@ -53,7 +53,8 @@ struct Problem {
 bool convert(const Spec& spec, const RawEntry& e, Value& out, Problem& problem) {
   using K = RawValue::Kind;
   const RawValue& v = e.value;
-  problem = Problem{v.where, spec.key, "expected " + describe_expected(spec) + ", got " + describe_raw(v)};
+  problem = Problem{v.where, spec.key,
+                    "expected " + describe_expected(spec) + ", got " + describe_raw(v)};
   switch (spec.type) {
     case Type::Bool:
       if (v.kind != K::Bool) return false;
@@ -61,7 +62,8 @@ bool convert(const Spec& spec, const RawEntry& e, Value& out, Problem& problem) 
       return true;
     case Type::Int:
       if (v.kind != K::Int) return false;
-      if (v.integer < std::numeric_limits<int>::min() || v.integer > std::numeric_limits<int>::max()) {
+      if (v.integer < std::numeric_limits<int>::min() ||
+          v.integer > std::numeric_limits<int>::max()) {
         problem.message += ", which does not fit in a 32-bit integer";
         return false;
       }
@@ -121,7 +123,8 @@ Params Params::validate(const Schema& schema, const RawCase& raw) {
 
   for (const RawEntry& e : raw.entries()) {
     bool inside_reported = false;
-    for (const auto& r : reported) inside_reported = inside_reported || e.key == r || is_below(e.key, r);
+    for (const auto& r : reported)
+      inside_reported = inside_reported || e.key == r || is_below(e.key, r);
     if (inside_reported) continue;
     const bool is_table = e.value.kind == RawValue::Kind::Table;
 
@@ -129,7 +132,8 @@ Params Params::validate(const Schema& schema, const RawCase& raw) {
     if (spec == nullptr) {
       if (schema.is_section(e.key)) {
         if (is_table) continue;
-        report({e.value.where, e.key, "expected a table (a section of the case), got " + describe_raw(e.value)});
+        report({e.value.where, e.key,
+                "expected a table (a section of the case), got " + describe_raw(e.value)});
       } else {
         std::string message = is_table ? "unknown section" : "unknown key";
         if (const auto near = closest_match(e.key, names); !near.empty())
@@ -149,7 +153,8 @@ Params Params::validate(const Schema& schema, const RawCase& raw) {
     }
     if (auto why = check_constraints(*spec, value); !why.empty()) {
       if (!spec->choices.empty())
-        if (const auto near = closest_match(std::get<std::string>(value), spec->choices); !near.empty())
+        if (const auto near = closest_match(std::get<std::string>(value), spec->choices);
+            !near.empty())
           why += " (did you mean " + quote_string(near) + "?)";
       report({e.value.where, e.key, why});
       continue;

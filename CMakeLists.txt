@@ -12,6 +12,7 @@ option(GRANFLOW_WERROR "Treat warnings as errors" OFF)
 option(GRANFLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GRANFLOW_BUILD_PERF "Build the Google Benchmark suite" ON)
 option(GRANFLOW_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(GRANFLOW_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang: CXX=clang++)" OFF)
 
 # Kokkos: the project's own build (.deps/kokkos-install, made by scripts/setup.sh) unless the user
 # passes -DKokkos_ROOT=... for another install (any 3.4+ / 4.x, e.g. with CUDA or HIP).
@@ -59,4 +60,7 @@ if(GRANFLOW_BUILD_TESTS)
 endif()
 if(GRANFLOW_BUILD_PERF)
   add_subdirectory(perf)
+endif()
+if(GRANFLOW_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -1,22 +1,113 @@
-// granflow command line: run, verify, info. Errors are caught here and mapped to exit codes.
+// granflow command line: run, verify, info. Errors are exceptions caught here and mapped to exit
+// codes: 2 bad input (before any work starts), 3 numerical failure, 1 anything else.
 #include <Kokkos_Core.hpp>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 
 #include "core/errors.hpp"
+#include "core/phase_timer.hpp"
 #include "core/runtime_info.hpp"
+#include "io/atomic_file.hpp"
+#include "scenes/registry.hpp"
+#include "verify/convergence.hpp"
+
+namespace {
+
+int run_command(const std::string& case_file, const std::vector<std::string>& sets, const std::string& out) {
+  // Everything that can be wrong with the input is found before a folder is made or a kernel runs.
+  gf::LoadedCase lc = gf::load_case(case_file, sets);
+  auto scene = lc.scene->build(lc.params);
+  gf::RunControl ctl = gf::run_control_from(lc.params, out);
+  if (ctl.write_output) {
+    std::error_code ec;
+    std::filesystem::create_directories(ctl.out_dir, ec);
+    if (ec) throw gf::IoError("cannot create output folder '" + ctl.out_dir + "': " + ec.message());
+    gf::io::write_text_atomic(ctl.out_dir + "/run.toml", lc.params.to_toml());
+  }
+  std::cerr << "granflow: " << lc.scene->name << " on " << scene->state().grid.nx << "x" << scene->state().grid.ny
+            << " cells, " << gf::ExecSpace::name() << " x" << gf::ExecSpace().concurrency() << ", output "
+            << (ctl.write_output ? ctl.out_dir : std::string("off")) << "\n";
+  const gf::RunSummary s = gf::run_scene(*scene, ctl);
+  std::printf("finished: t = %.6g s, %lld steps, %.2f s wall, %.3e cell-updates/s, %d snapshots\n",
+              scene->state().time, s.steps, s.wall_seconds, s.cell_updates_per_second, s.snapshots);
+  std::printf("mass: %.15e -> %.15e (rel. change %.2e)\n", s.initial.total_mass, s.final.total_mass,
+              s.initial.total_mass != 0 ? (s.final.total_mass - s.initial.total_mass) / s.initial.total_mass : 0.0);
+  std::printf("wall time by phase:\n");
+  gf::PhaseTimers::global().report(std::cout, s.wall_seconds);
+  return gf::kExitOk;
+}
+
+int verify_command(const gf::VerifyOptions& opt_in) {
+  gf::VerifyOptions opt = opt_in;
+  if (opt.out_dir.empty()) opt.out_dir = "out/verify-" + opt.name;
+  const auto rows = gf::run_convergence(opt);
+  std::cout << gf::format_table(opt.name, rows);
+  std::error_code ec;
+  std::filesystem::create_directories(opt.out_dir, ec);
+  if (ec) throw gf::IoError("cannot create output folder '" + opt.out_dir + "': " + ec.message());
+  const std::string csv = opt.out_dir + "/convergence.csv";
+  gf::write_convergence_csv(csv, rows);
+  std::cout << "wrote " << csv << "\n";
+  const std::string script = std::string(GRANFLOW_SOURCE_DIR) + "/scripts/plot_convergence.py";
+  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + csv + "' '" + opt.out_dir +
+                          "/convergence.png' '" + opt.name + "' >/dev/null 2>&1";
+  if (std::filesystem::exists("/usr/bin/python3") && std::system(cmd.c_str()) == 0)
+    std::cout << "wrote " << opt.out_dir << "/convergence.png\n";
+  else
+    std::cerr << "granflow: note: no plot (needs /usr/bin/python3 with matplotlib)\n";
+  return gf::kExitOk;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
+  CLI::App app{"granflow: finite-volume solver for dry granular flows of two particle sizes with segregation"};
+  app.require_subcommand(1);
+  std::string case_file, out;
+  std::vector<std::string> sets;
+  auto* run = app.add_subcommand("run", "run a case file");
+  run->add_option("case", case_file, "case file (TOML)")->required();
+  run->add_option("--set", sets, "override a case parameter: section.key=value (repeatable)");
+  run->add_option("--out", out, "output folder (default out/<case name>)");
+  gf::VerifyOptions vopt;
+  auto* verify = app.add_subcommand("verify", "convergence study of a verification case against its exact solution");
+  verify->add_option("name", vopt.name, "case name (cases/<name>.toml)")->required();
+  verify->add_option("--levels", vopt.levels, "number of resolutions (default: the case's verify.levels)")
+      ->check(CLI::Range(2, 8));
+  verify->add_option("--out", vopt.out_dir, "output folder (default out/verify-<name>)");
+  verify->add_option("--set", vopt.overrides, "override a case parameter: section.key=value (repeatable)");
+  auto* info = app.add_subcommand("info", "version, Kokkos version, backends, execution space, threads");
+
+  // Unset OMP_PROC_BIND means no binding anyway; saying so keeps Kokkos' advice off stderr.
+  setenv("OMP_PROC_BIND", "false", 0);
+  // Kokkos takes its own --kokkos-* flags; CLI11 sees the rest.
   Kokkos::ScopeGuard kokkos(argc, argv);
   try {
-    gf::print_runtime_info(std::cout);
-    return gf::kExitOk;
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? gf::kExitOk : gf::kExitBadInput;
+  }
+  try {
+    if (*info) {
+      gf::print_runtime_info(std::cout);
+      return gf::kExitOk;
+    }
+    if (*run) return run_command(case_file, sets, out);
+    if (*verify) return verify_command(vopt);
   } catch (const gf::InputError& e) {
     std::cerr << "granflow: error: " << e.what() << "\n";
     return gf::kExitBadInput;
+  } catch (const gf::NumericalError& e) {
+    std::cerr << "granflow: numerical failure: " << e.what() << "\n";
+    return gf::kExitNumerical;
   } catch (const std::exception& e) {
     std::cerr << "granflow: error: " << e.what() << "\n";
     return gf::kExitOther;
   }
+  return gf::kExitOther;
 }

@@ -22,7 +22,8 @@ struct Grid {
   KOKKOS_INLINE_FUNCTION Real xc(int i) const { return x0 + (i - ng + Real(0.5)) * dx; }
   KOKKOS_INLINE_FUNCTION Real yc(int j) const { return y0 + (j - ng + Real(0.5)) * dy; }
   KOKKOS_INLINE_FUNCTION Real zc(int k) const { return z0 + (k - ngz() + Real(0.5)) * dz; }
-  KOKKOS_INLINE_FUNCTION Real cell_volume() const { return dx * dy * dz; }
+  // 2D cells have unit depth: volumes are areas and totals are per metre of depth.
+  KOKKOS_INLINE_FUNCTION Real cell_volume() const { return nz > 1 ? dx * dy * dz : dx * dy; }
 
   Box interior() const { return {ngz(), ngz() + nz, ng, ng + ny, ng, ng + nx}; }
   Box all() const { return {0, nk(), 0, nj(), 0, ni()}; }

@@ -1,0 +1,55 @@
+#pragma once
+// A scene owns its state and knows how to advance it. The time loop (physics/run_loop) drives any
+// scene the same way; which physics a scene carries is fixed when it is built (compile-time feature
+// sets inside), so the loop dispatches once per step, never per cell.
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "io/snapshot.hpp"
+#include "mesh/fields.hpp"
+
+namespace gf {
+
+struct Diagnostics {
+  Real total_mass = 0;        // integral of Phi dV
+  Real total_small = 0;       // integral of phi dV
+  Real kinetic_energy = 0;    // integral of Phi |u|^2 / 2 dV
+  Real max_T = 0;
+};
+
+// Error of the current state against the scene's exact solution, per unit volume.
+struct ErrorNorms {
+  double l1 = 0, l2 = 0, linf = 0;
+};
+
+class Scene {
+ public:
+  virtual ~Scene() = default;
+  virtual Real stable_dt() const = 0;  // the largest step the scheme allows now
+  virtual void advance(Real dt) = 0;   // one step of size dt (dt <= stable_dt())
+  virtual Diagnostics diagnostics() const = 0;
+  virtual std::vector<io::FieldData> output_fields() const = 0;
+  // Extra per-step numbers for history.csv (solver iterations, residuals); names fixed per scene.
+  virtual std::vector<std::string> extra_columns() const { return {}; }
+  virtual std::vector<double> extra_values() const { return {}; }
+
+  // Scenes with an exact (or reference) solution report their error at the current time.
+  virtual std::optional<ErrorNorms> error_vs_exact() const { return std::nullopt; }
+
+  const State& state() const { return state_; }
+  State& state() { return state_; }
+
+ protected:
+  State state_;
+};
+
+// Copies component v of an Array4 (interior cells only) to a host vector in (k, j, i) order.
+std::vector<double> interior_to_host(const Grid& grid, const Array4& U, int v);
+// Mean, RMS and max of |numerical - exact| over equally sized cells.
+ErrorNorms error_norms(const std::vector<double>& numerical, const std::vector<double>& exact);
+// Copies an Array3 (with ghosts) interior to host in (k, j, i) order.
+std::vector<double> interior_to_host(const Grid& grid, const Array3& a);
+
+}  // namespace gf

@@ -1,0 +1,7 @@
+#pragma once
+// One definition per scene; each lives in its own scenes/<name>_case.cpp.
+#include "scenes/registry.hpp"
+
+namespace gf {
+SceneDef advection_scene_def();
+}  // namespace gf

@@ -1,0 +1,87 @@
+#include "verify/convergence.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "core/errors.hpp"
+#include "io/atomic_file.hpp"
+#include "scenes/registry.hpp"
+
+namespace gf {
+
+std::string find_case_file(const std::string& name) {
+  namespace fs = std::filesystem;
+  for (const fs::path& p : {fs::path("cases") / (name + ".toml"), fs::path(GRANFLOW_SOURCE_DIR) / "cases" / (name + ".toml")})
+    if (fs::exists(p)) return p.string();
+  throw InputError("verify: no case file cases/" + name + ".toml (looked in ./cases and " GRANFLOW_SOURCE_DIR "/cases)");
+}
+
+std::vector<ConvergenceRow> run_convergence(const VerifyOptions& opt) {
+  const std::string file = find_case_file(opt.name);
+  const LoadedCase base = load_case(file, opt.overrides);  // validates once before any work
+  const int levels = opt.levels > 0 ? opt.levels : base.params.integer("verify.levels");
+  const int nx0 = base.params.integer("grid.nx"), ny0 = base.params.integer("grid.ny");
+  std::vector<ConvergenceRow> rows;
+  for (int l = 0; l < levels; ++l) {
+    std::vector<std::string> ov = opt.overrides;
+    const int nx = nx0 << l, ny = ny0 > 1 ? ny0 << l : 1;
+    ov.push_back("grid.nx=" + std::to_string(nx));
+    ov.push_back("grid.ny=" + std::to_string(ny));
+    ov.push_back("output.enabled=false");
+    const LoadedCase lc = load_case(file, ov);
+    auto scene = lc.scene->build(lc.params);
+    RunControl ctl = run_control_from(lc.params, "");
+    ctl.progress = false;
+    const auto t0 = std::chrono::steady_clock::now();
+    const RunSummary s = run_scene(*scene, ctl);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto err = scene->error_vs_exact();
+    if (!err) throw InputError("verify: scene '" + lc.scene->name + "' has no exact solution to compare with");
+    ConvergenceRow r;
+    r.nx = nx;
+    r.ny = ny;
+    r.cells = (long long)nx * ny;
+    r.l1 = err->l1;
+    r.l2 = err->l2;
+    r.linf = err->linf;
+    r.wall_s = wall;
+    r.steps = s.steps;
+    if (!rows.empty()) r.order_l1 = std::log(rows.back().l1 / r.l1) / std::log(double(nx) / rows.back().nx);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+std::string format_table(const std::string& name, const std::vector<ConvergenceRow>& rows) {
+  std::ostringstream os;
+  char line[256];
+  os << "verify " << name << "\n";
+  std::snprintf(line, sizeof line, "%12s %10s %12s %7s %12s %12s %10s %9s\n", "resolution", "cells", "L1", "order",
+                "L2", "Linf", "wall_s", "steps");
+  os << line;
+  for (const auto& r : rows) {
+    const std::string res = std::to_string(r.nx) + "x" + std::to_string(r.ny);
+    char order[16];
+    if (&r == &rows.front()) std::snprintf(order, sizeof order, "%7s", "-");
+    else std::snprintf(order, sizeof order, "%7.3f", r.order_l1);
+    std::snprintf(line, sizeof line, "%12s %10lld %12.4e %s %12.4e %12.4e %10.3f %9lld\n", res.c_str(), r.cells, r.l1,
+                  order, r.l2, r.linf, r.wall_s, r.steps);
+    os << line;
+  }
+  return os.str();
+}
+
+void write_convergence_csv(const std::string& path, const std::vector<ConvergenceRow>& rows) {
+  std::ostringstream os;
+  os << "cells,nx,ny,error_l1,order,error_l2,error_linf,wall_s,steps\n";
+  os.precision(10);
+  for (const auto& r : rows)
+    os << r.cells << "," << r.nx << "," << r.ny << "," << r.l1 << "," << r.order_l1 << "," << r.l2 << "," << r.linf
+       << "," << r.wall_s << "," << r.steps << "\n";
+  io::write_text_atomic(path, os.str());
+}
+
+}  // namespace gf

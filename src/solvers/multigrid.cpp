@@ -1,0 +1,303 @@
+#include "solvers/multigrid.hpp"
+
+#include <string>
+
+#include "core/errors.hpp"
+
+namespace gf {
+
+namespace {
+
+// Bilinear cell-centred interpolation: fine cell f (interior index) takes 3/4 of its parent f/2 and
+// 1/4 of the coarse cell on its side; at a non-periodic boundary that side cell is the parent itself.
+KOKKOS_INLINE_FUNCTION int interpolation_neighbour(const int f, const int nc, const int periodic) {
+  const int parent = f / 2;
+  int q = (f % 2 == 0) ? parent - 1 : parent + 1;
+  if (q < 0) q = periodic ? nc - 1 : 0;
+  if (q >= nc) q = periodic ? 0 : nc - 1;
+  return q;
+}
+
+// 1D prolongation weight from coarse cell c to fine cell f.
+KOKKOS_INLINE_FUNCTION Real interpolation_weight(const int f, const int c, const int nc, const int periodic) {
+  return (f / 2 == c ? Real(0.75) : Real(0)) + (interpolation_neighbour(f, nc, periodic) == c ? Real(0.25) : Real(0));
+}
+
+// Conductance of the path half cell (w1) -> face (w2) -> half cell (w3), any zero cutting it.
+KOKKOS_INLINE_FUNCTION Real series_conductance(const Real w1, const Real w2, const Real w3) {
+  if (!(w1 > 0) || !(w2 > 0) || !(w3 > 0)) return 0;
+  return Real(1) / (Real(0.5) / w1 + Real(1) / w2 + Real(0.5) / w3);
+}
+
+KOKKOS_INLINE_FUNCTION int wrap(const int f, const int n) { return f < 0 ? f + n : (f >= n ? f - n : f); }
+
+struct LevelShape {
+  int nx, ny, ng;
+  int periodic_x, periodic_y;
+};
+
+LevelShape shape_of(const CellOperator& op) {
+  return {op.grid.nx, op.grid.ny, op.grid.ng, op.periodic_x ? 1 : 0, op.periodic_y ? 1 : 0};
+}
+
+// Coarse coefficients from the fine ones. Fine cells without any coupling (covered cells, vacuum
+// with zero conductance) are solved exactly by the smoother and add nothing to the coarse mass.
+void build_coarse_operator(const CellOperator& fine, const CellOperator& coarse, const CoarseConductance rule) {
+  const CellStencil fs = fine.stencil();
+  const LevelShape f = shape_of(fine);
+  const int nxc = coarse.grid.nx, nyc = coarse.grid.ny, ngc = coarse.grid.ng;
+  const Array3 ac = coarse.a, wxc = coarse.wx, wyc = coarse.wy;
+  const Array3 fa = fine.a, fwx = fine.wx, fwy = fine.wy;
+  const int series = rule == CoarseConductance::SeriesParallel ? 1 : 0;
+
+  par_for("gf::mg_coarse_mass", coarse.grid.interior(), KOKKOS_LAMBDA(const int k, const int J, const int I) {
+    Real sum = 0;
+    for (int dj = 0; dj < 2; ++dj) {
+      for (int di = 0; di < 2; ++di) {
+        const int j = 2 * (J - ngc) + dj + f.ng, i = 2 * (I - ngc) + di + f.ng;
+        if (cell_diagonal(fs, k, j, i) > fa(k, j, i)) sum += fa(k, j, i);
+      }
+    }
+    ac(k, J, I) = sum;
+  });
+
+  const Box xfaces{0, coarse.grid.nk(), ngc, ngc + nyc, ngc, ngc + nxc + 1};
+  par_for("gf::mg_coarse_wx", xfaces, KOKKOS_LAMBDA(const int k, const int J, const int I) {
+    int fc = I - ngc;  // coarse face index in [0, nxc]
+    if (!f.periodic_x && (fc == 0 || fc == nxc)) {
+      wxc(k, J, I) = 0;
+      return;
+    }
+    if (fc == nxc) fc = 0;
+    const int f2 = 2 * fc, f1 = wrap(f2 - 1, f.nx), f3 = f2 + 1;  // fine faces, interior numbering
+    Real sum = 0;
+    for (int dj = 0; dj < 2; ++dj) {
+      const int j = 2 * (J - ngc) + dj + f.ng;
+      const Real w2 = fwx(k, j, f2 + f.ng);
+      sum += series ? series_conductance(fwx(k, j, f1 + f.ng), w2, fwx(k, j, f3 + f.ng)) : Real(0.5) * w2;
+    }
+    wxc(k, J, I) = sum;
+  });
+
+  const Box yfaces{0, coarse.grid.nk(), ngc, ngc + nyc + 1, ngc, ngc + nxc};
+  par_for("gf::mg_coarse_wy", yfaces, KOKKOS_LAMBDA(const int k, const int J, const int I) {
+    int fc = J - ngc;
+    if (!f.periodic_y && (fc == 0 || fc == nyc)) {
+      wyc(k, J, I) = 0;
+      return;
+    }
+    if (fc == nyc) fc = 0;
+    const int f2 = 2 * fc, f1 = wrap(f2 - 1, f.ny), f3 = f2 + 1;
+    Real sum = 0;
+    for (int di = 0; di < 2; ++di) {
+      const int i = 2 * (I - ngc) + di + f.ng;
+      const Real w2 = fwy(k, f2 + f.ng, i);
+      sum += series ? series_conductance(fwy(k, f1 + f.ng, i), w2, fwy(k, f3 + f.ng, i)) : Real(0.5) * w2;
+    }
+    wyc(k, J, I) = sum;
+  });
+}
+
+void compute_inverse_diagonal(const CellOperator& op, const Array3& inv_diag) {
+  const CellStencil s = op.stencil();
+  par_for("gf::mg_inverse_diagonal", op.grid.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    const Real d = cell_diagonal(s, k, j, i);
+    inv_diag(k, j, i) = d > 0 ? Real(1) / d : Real(0);
+  });
+}
+
+int count_bad_diagonals(const CellOperator& op) {
+  const CellStencil s = op.stencil();
+  int bad = 0;
+  par_reduce(
+      "gf::mg_check_diagonal", op.grid.interior(),
+      KOKKOS_LAMBDA(const int k, const int j, const int i, int& acc) {
+        const Real d = cell_diagonal(s, k, j, i);
+        const bool finite = d - d == 0;  // false for inf and NaN
+        if (!(d > 0) || !finite || !(s.a(k, j, i) >= 0)) acc += 1;
+      },
+      Kokkos::Sum<int>(bad));
+  return bad;
+}
+
+// Coarse rhs = P^T r (P bilinear), zero on dead coarse cells.
+void restrict_residual(const CellOperator& fine, const Array3& r, const CellOperator& coarse,
+                       const Array3& coarse_inv_diag, const Array3& bc) {
+  const LevelShape f = shape_of(fine);
+  const int nxc = coarse.grid.nx, nyc = coarse.grid.ny, ngc = coarse.grid.ng;
+  par_for("gf::mg_restrict", coarse.grid.interior(), KOKKOS_LAMBDA(const int k, const int J, const int I) {
+    if (coarse_inv_diag(k, J, I) == 0) {
+      bc(k, J, I) = 0;
+      return;
+    }
+    const int Jc = J - ngc, Ic = I - ngc;
+    Real sum = 0;
+    for (int dj = -1; dj <= 2; ++dj) {
+      int jf = 2 * Jc + dj;
+      if (jf < 0 || jf >= f.ny) {
+        if (!f.periodic_y) continue;
+        jf = wrap(jf, f.ny);
+      }
+      const Real wj = interpolation_weight(jf, Jc, nyc, f.periodic_y);
+      if (wj == 0) continue;
+      for (int di = -1; di <= 2; ++di) {
+        int iff = 2 * Ic + di;
+        if (iff < 0 || iff >= f.nx) {
+          if (!f.periodic_x) continue;
+          iff = wrap(iff, f.nx);
+        }
+        sum += wj * interpolation_weight(iff, Ic, nxc, f.periodic_x) * r(k, jf + f.ng, iff + f.ng);
+      }
+    }
+    bc(k, J, I) = sum;
+  });
+}
+
+// x += P xc (bilinear).
+void prolong_add(const CellOperator& fine, const Array3& x, const CellOperator& coarse, const Array3& xc) {
+  const LevelShape f = shape_of(fine);
+  const int nxc = coarse.grid.nx, nyc = coarse.grid.ny, ngc = coarse.grid.ng;
+  par_for("gf::mg_prolong_add", fine.grid.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    const int fj = j - f.ng, fi = i - f.ng;
+    const int J = fj / 2 + ngc, I = fi / 2 + ngc;
+    const int Jn = interpolation_neighbour(fj, nyc, f.periodic_y) + ngc;
+    const int In = interpolation_neighbour(fi, nxc, f.periodic_x) + ngc;
+    x(k, j, i) += Real(0.5625) * xc(k, J, I) + Real(0.1875) * (xc(k, J, In) + xc(k, Jn, I)) +
+                  Real(0.0625) * xc(k, Jn, In);
+  });
+}
+
+// z = D^-1 r (a device lambda may not be defined inside a host lambda under CUDA, hence a function).
+void jacobi_precondition(const Box& box, const Array3& inv_diag, const Array4& r, const Array4& z) {
+  par_for("gf::mg_coarsest_jacobi", box, KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    z(0, k, j, i) = inv_diag(k, j, i) * r(0, k, j, i);
+  });
+}
+
+}  // namespace
+
+Multigrid::Multigrid(const MultigridOptions& options) : options_(options) {
+  if (options_.pre_sweeps < 0 || options_.post_sweeps < 0 || options_.min_coarse_cells < 2 ||
+      options_.coarsest_max_iterations < 1 || !(options_.coarsest_rtol > 0)) {
+    throw InputError("Multigrid: invalid options (sweeps >= 0, min_coarse_cells >= 2, coarsest limits > 0)");
+  }
+}
+
+bool Multigrid::hierarchy_matches(const CellOperator& op) const {
+  if (levels_.empty()) return false;
+  const CellOperator& f = levels_[0].op;
+  return f.grid.nx == op.grid.nx && f.grid.ny == op.grid.ny && f.grid.nz == op.grid.nz && f.grid.ng == op.grid.ng &&
+         f.periodic_x == op.periodic_x && f.periodic_y == op.periodic_y;
+}
+
+void Multigrid::allocate(const CellOperator& op) {
+  levels_.clear();
+  Level fine;
+  fine.op = op;
+  fine.inv_diag = Array3("gf::mg_inv_diag_0", op.grid.nk(), op.grid.nj(), op.grid.ni());
+  fine.r = Array3("gf::mg_r_0", op.grid.nk(), op.grid.nj(), op.grid.ni());
+  levels_.push_back(fine);
+  const int m = options_.min_coarse_cells;
+  while (true) {
+    const Grid& g = levels_.back().op.grid;
+    if (g.nx % 2 != 0 || g.ny % 2 != 0 || g.nx / 2 < m || g.ny / 2 < m) break;
+    Grid c = g;
+    c.nx = g.nx / 2;
+    c.ny = g.ny / 2;
+    c.ng = 0;  // coarse levels need no ghosts: the stencil never reads them
+    c.dx = 2 * g.dx;
+    c.dy = 2 * g.dy;
+    Level lv;
+    lv.op = CellOperator::zeros(c, op.periodic_x, op.periodic_y);
+    const std::string n = std::to_string(levels_.size());
+    lv.inv_diag = Array3("gf::mg_inv_diag_" + n, c.nk(), c.nj(), c.ni());
+    lv.x = Array3("gf::mg_x_" + n, c.nk(), c.nj(), c.ni());
+    lv.b = Array3("gf::mg_b_" + n, c.nk(), c.nj(), c.ni());
+    lv.r = Array3("gf::mg_r_" + n, c.nk(), c.nj(), c.ni());
+    levels_.push_back(lv);
+  }
+  const Grid& g = levels_.back().op.grid;
+  coarsest_ws_.reserve(1, g.nk(), g.nj(), g.ni());
+}
+
+void Multigrid::setup(const CellOperator& op) {
+  op.check();
+  if (!hierarchy_matches(op)) allocate(op);
+  levels_[0].op = op;
+  const int bad = count_bad_diagonals(op);
+  if (bad > 0) {
+    throw NumericalError("Multigrid: " + std::to_string(bad) +
+                         " cells have a negative mass term or a non-positive / non-finite diagonal");
+  }
+  compute_inverse_diagonal(op, levels_[0].inv_diag);
+  for (std::size_t l = 1; l < levels_.size(); ++l) {
+    build_coarse_operator(levels_[l - 1].op, levels_[l].op, options_.coarse_conductance);
+    compute_inverse_diagonal(levels_[l].op, levels_[l].inv_diag);
+  }
+}
+
+void Multigrid::vcycle(const Array3& r, const Array3& z) const {
+  if (levels_.empty()) throw InputError("Multigrid::vcycle before setup");
+  cycle(0, r, z);
+}
+
+void Multigrid::cycle(const int l, const Array3& b, const Array3& x) const {
+  const Level& lv = levels_[l];
+  if (l + 1 == num_levels()) {
+    solve_coarsest(lv, b, x);
+    return;
+  }
+  set_zero(lv.op.grid.interior(), x);
+  for (int s = 0; s < options_.pre_sweeps; ++s) {
+    smooth(lv, b, x, 0);
+    smooth(lv, b, x, 1);
+  }
+  lv.op.residual(b, x, lv.r);
+  const Level& coarse = levels_[l + 1];
+  restrict_residual(lv.op, lv.r, coarse.op, coarse.inv_diag, coarse.b);
+  cycle(l + 1, coarse.b, coarse.x);
+  prolong_add(lv.op, x, coarse.op, coarse.x);
+  for (int s = 0; s < options_.post_sweeps; ++s) {
+    smooth(lv, b, x, 1);
+    smooth(lv, b, x, 0);
+  }
+}
+
+// One Gauss-Seidel half-sweep over the cells of one colour; the other colour is only read. Levels
+// that get smoothed have even sizes, so the colouring also holds across periodic boundaries.
+void Multigrid::smooth(const Level& lv, const Array3& b, const Array3& x, const int color) const {
+  const CellStencil s = lv.op.stencil();
+  const Array3 inv_diag = lv.inv_diag;
+  par_for("gf::mg_smooth_red_black", lv.op.grid.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    if (((i - s.il + j - s.jl) & 1) != color) return;
+    Real wsum, wx_nb;
+    cell_couplings(s, x, k, j, i, wsum, wx_nb);
+    x(k, j, i) = inv_diag(k, j, i) * (b(k, j, i) + wx_nb);
+  });
+}
+
+void Multigrid::solve_coarsest(const Level& lv, const Array3& b, const Array3& x) const {
+  const Box box = lv.op.grid.interior();
+  set_zero(box, x);
+  const CellOperator& op = lv.op;
+  const Array3 inv_diag = lv.inv_diag;
+  const auto apply = [&op](const Array4& in, const Array4& out) { op.apply(component(in, 0), component(out, 0)); };
+  const auto jacobi = [&box, &inv_diag](const Array4& r, const Array4& z) {
+    jacobi_precondition(box, inv_diag, r, z);
+  };
+  SolveControls c;
+  c.rtol = options_.coarsest_rtol;
+  c.max_iterations = options_.coarsest_max_iterations;
+  // Not reaching coarsest_rtol only weakens the preconditioner slightly; it is not an error.
+  pcg(box, apply, jacobi, as_components(b), as_components(x), coarsest_ws_, c);
+}
+
+SolveStats solve_mg_pcg(const CellOperator& op, const Multigrid& mg, const Array3& b, const Array3& x,
+                        PcgWorkspace& ws, const SolveControls& controls) {
+  ws.reserve(1, op.grid.nk(), op.grid.nj(), op.grid.ni());
+  const auto apply = [&op](const Array4& in, const Array4& out) { op.apply(component(in, 0), component(out, 0)); };
+  const auto vcycle = [&mg](const Array4& r, const Array4& z) { mg.vcycle(component(r, 0), component(z, 0)); };
+  return pcg(op.grid.interior(), apply, vcycle, as_components(b), as_components(x), ws, controls);
+}
+
+}  // namespace gf

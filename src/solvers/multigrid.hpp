@@ -1,0 +1,65 @@
+#pragma once
+// Geometric multigrid V-cycle for CellOperator on the cell-centred hierarchy (2x2 cells -> 1),
+// meant as the preconditioner of CG. Symmetric by construction (red-black Gauss-Seidel pre-sweeps
+// mirrored by black-red post-sweeps, restriction = transpose of bilinear prolongation, SPD coarse
+// operators, coarsest level solved by CG to round-off), so it is a valid CG preconditioner.
+#include <vector>
+
+#include "solvers/cell_operator.hpp"
+#include "solvers/pcg.hpp"
+
+namespace gf {
+
+// How a coarse face conductance is built from the fine ones (both exact for constant coefficients).
+enum class CoarseConductance {
+  FaceAverage,     // 1/2 * sum of the 2 fine faces on the coarse face
+  SeriesParallel,  // per fine row: the half-cell / face / half-cell path in series; the 2 rows in parallel
+};
+
+struct MultigridOptions {
+  int pre_sweeps = 2;   // red-black Gauss-Seidel sweeps before the coarse correction
+  int post_sweeps = 2;  // ... and after (same count keeps the V-cycle symmetric)
+  int min_coarse_cells = 2;  // coarsen only while the coarse level has at least this many cells per direction
+  CoarseConductance coarse_conductance = CoarseConductance::SeriesParallel;
+  double coarsest_rtol = 1e-12;  // Jacobi-CG on the coarsest level
+  int coarsest_max_iterations = 500;
+};
+
+class Multigrid {
+ public:
+  explicit Multigrid(const MultigridOptions& options = MultigridOptions());
+
+  // Builds the hierarchy for op (the finest level keeps op's Views: call again after changing them).
+  // Allocates only when the grid or periodicity differs from the previous setup.
+  // Throws NumericalError if some cell has a non-positive or non-finite diagonal.
+  void setup(const CellOperator& op);
+
+  // z = B r, one V-cycle from a zero guess; r and z live on the fine grid (interior cells used).
+  void vcycle(const Array3& r, const Array3& z) const;
+
+  int num_levels() const { return int(levels_.size()); }
+  const CellOperator& level_operator(int l) const { return levels_[l].op; }
+  const MultigridOptions& options() const { return options_; }
+
+ private:
+  struct Level {
+    CellOperator op;
+    Array3 inv_diag;  // 0 on dead coarse cells (no mass, no coupling): their correction stays 0
+    Array3 x, b, r;   // correction, rhs, residual (finest level: x, b are the caller's)
+  };
+  bool hierarchy_matches(const CellOperator& op) const;
+  void allocate(const CellOperator& op);
+  void cycle(int l, const Array3& b, const Array3& x) const;
+  void smooth(const Level& lv, const Array3& b, const Array3& x, int color) const;
+  void solve_coarsest(const Level& lv, const Array3& b, const Array3& x) const;
+
+  MultigridOptions options_;
+  std::vector<Level> levels_;
+  PcgWorkspace coarsest_ws_;
+};
+
+// Scalar solve: PCG on op preconditioned by one V-cycle of mg (set up on op), warm-started from x.
+SolveStats solve_mg_pcg(const CellOperator& op, const Multigrid& mg, const Array3& b, const Array3& x,
+                        PcgWorkspace& ws, const SolveControls& controls);
+
+}  // namespace gf

@@ -41,6 +41,9 @@ inline Problem build_problem(const gf::Grid& g, bool px, bool py, const Diffusio
   auto wx = Kokkos::create_mirror_view(p.op.wx);
   auto wy = Kokkos::create_mirror_view(p.op.wy);
   auto b = Kokkos::create_mirror_view(p.b);
+  p.op.a_wall = gf::Array3("test_a_wall", g.nk(), g.nj(), g.ni());
+  auto aw = Kokkos::create_mirror_view(p.op.a_wall);
+  Kokkos::deep_copy(aw, 0.0);
   Kokkos::deep_copy(a, 0.0);
   Kokkos::deep_copy(wx, 0.0);
   Kokkos::deep_copy(wy, 0.0);
@@ -71,12 +74,14 @@ inline Problem build_problem(const gf::Grid& g, bool px, bool py, const Diffusio
     const int j = c1 ? j2 : j1, i = c1 ? i2 : i1;
     const Real ww = s.eta(g.xc(i), g.yc(j)) * area / (h / 2);
     a(0, j, i) += ww;
+    aw(0, j, i) += ww;
     b(0, j, i) += ww * s.wall(xf, yf);
   };
   auto boundary_wall = [&](int j, int i, Real xf, Real yf, Real area, Real h) {
     if (cov(j, i)) return;
     const Real ww = s.eta(g.xc(i), g.yc(j)) * area / (h / 2);
     a(0, j, i) += ww;
+    aw(0, j, i) += ww;
     b(0, j, i) += ww * s.wall(xf, yf);
   };
   for (int j = in.jl; j < in.ju; ++j) {
@@ -102,6 +107,7 @@ inline Problem build_problem(const gf::Grid& g, bool px, bool py, const Diffusio
   Kokkos::deep_copy(p.op.a, a);
   Kokkos::deep_copy(p.op.wx, wx);
   Kokkos::deep_copy(p.op.wy, wy);
+  Kokkos::deep_copy(p.op.a_wall, aw);
   Kokkos::deep_copy(p.b, b);
   return p;
 }

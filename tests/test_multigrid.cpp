@@ -142,3 +142,58 @@ TEST(Multigrid, PeriodicXDirichletYPoissonIsSecondOrder) {
   s.wall = exact;
   expect_second_order({32, 64, 128}, true, false, s, exact, "periodic-x");
 }
+
+namespace mg_test {
+
+// Worst residual reduction of one V-cycle over cycles 2..n (the first can be faster than asymptotic).
+Real worst_cycle_factor(const std::vector<Real>& hist) {
+  Real worst = 0;
+  for (std::size_t n = 2; n < hist.size(); ++n) worst = std::fmax(worst, hist[n] / hist[n - 1]);
+  return worst;
+}
+
+// Poisson on a Dirichlet box (u = 0 walls), random initial error, zero rhs.
+Problem poisson_dirichlet(int n) { return build_problem(unit_square(n), false, false, DiffusionSpec()); }
+
+}  // namespace mg_test
+
+// (c) Standalone V(2,2)-cycles on constant coefficients: the residual shrinks by at least 5x per
+// cycle, on every grid. Dirichlet walls (through a_wall) and periodic with a small mass term.
+TEST(Multigrid, VcycleFactorIsGridIndependent) {
+  for (int periodic : {0, 1}) {
+    for (int n : {64, 128, 256}) {
+      DiffusionSpec s;
+      if (periodic) s.mass = [](Real, Real) { return Real(1e-3); };
+      const Problem p = build_problem(unit_square(n), periodic, periodic, s);
+      gf::Multigrid mg;
+      mg.setup(p.op);
+      std::mt19937 rng(7);
+      gf::Array3 x = random_field(p.op.grid, rng, -1, 1);
+      const std::vector<Real> h = mg_iteration(p, mg, x, 8);
+      const Real factor = worst_cycle_factor(h);
+      std::printf("  %s n=%d levels=%d: worst factor per V-cycle %.4f, mean %.4f\n",
+                  periodic ? "periodic" : "dirichlet", n, mg.num_levels(), factor, std::pow(h.back() / h[0], 1.0 / 8));
+      EXPECT_LE(factor, 0.2) << "n=" << n << " periodic=" << periodic;
+    }
+  }
+}
+
+// (c) PCG iterations to 1e-10 barely grow with the grid.
+TEST(Multigrid, PcgIterationsAreGridIndependent) {
+  const PointFn exact = [](Real x, Real y) { return std::sin(2 * x + 1) * std::cos(3 * y); };
+  DiffusionSpec s;
+  s.source = [exact](Real x, Real y) { return 13 * exact(x, y); };
+  s.wall = exact;
+  std::vector<int> its;
+  for (int n : {64, 128, 256}) {
+    const Problem p = build_problem(unit_square(n), false, false, s);
+    gf::Array3 x = zeros_like(p.op.grid);
+    const gf::SolveStats st = solve(p, x, 1e-10);
+    ASSERT_TRUE(st.converged);
+    EXPECT_LE(independent_rel_residual(p, x), 2e-10);
+    std::printf("  poisson n=%d: %d PCG iterations, rel residual %.2e\n", n, st.iterations, st.rel_residual);
+    its.push_back(st.iterations);
+  }
+  EXPECT_LE(its.back(), its.front() + 2);
+  EXPECT_LE(its.back(), 12);
+}

@@ -41,6 +41,9 @@ void CellOperator::check() const {
   if (!has_extents(a, nk, nj, ni)) throw InputError("CellOperator: a has extents " + extents_text(a));
   if (!has_extents(wx, nk, nj, ni + 1)) throw InputError("CellOperator: wx has extents " + extents_text(wx));
   if (!has_extents(wy, nk, nj + 1, ni)) throw InputError("CellOperator: wy has extents " + extents_text(wy));
+  if (a_wall.data() != nullptr && !has_extents(a_wall, nk, nj, ni)) {
+    throw InputError("CellOperator: a_wall has extents " + extents_text(a_wall));
+  }
 }
 
 CellStencil CellOperator::stencil() const {

@@ -14,6 +14,10 @@ struct CellOperator {
   Array3 a;   // (nk, nj, ni)
   Array3 wx;  // (nk, nj, ni + 1): face i couples cells i-1 and i
   Array3 wy;  // (nk, nj + 1, ni): face j couples cells j-1 and j
+  // Optional (may be left empty): the part of a that is Dirichlet-wall conductance, 0 <= a_wall <= a.
+  // A is the same with or without it; multigrid uses it to coarsen walls correctly (a wall's
+  // conductance halves with distance, a mass term just adds up).
+  Array3 a_wall;
   bool periodic_x = false, periodic_y = false;
 
   // Zero-filled coefficient arrays for grid g (2D only: nz = 1).

@@ -40,25 +40,37 @@ LevelShape shape_of(const CellOperator& op) {
   return {op.grid.nx, op.grid.ny, op.grid.ng, op.periodic_x ? 1 : 0, op.periodic_y ? 1 : 0};
 }
 
-// Coarse coefficients from the fine ones. Fine cells without any coupling (covered cells, vacuum
-// with zero conductance) are solved exactly by the smoother and add nothing to the coarse mass.
+// Coarse coefficients from the fine ones. Mass adds up. A wall seen from the coarse centre is half a
+// fine cell further away: per fine cell, its wall conductance in series with the half-cell path to the
+// coarse centre (the mean of the cell's two faces inside the coarse cell). Fine cells without any
+// coupling (covered cells, vacuum with zero conductance) are solved exactly by the smoother and add
+// nothing to the coarse level.
 void build_coarse_operator(const CellOperator& fine, const CellOperator& coarse, const CoarseConductance rule) {
   const CellStencil fs = fine.stencil();
   const LevelShape f = shape_of(fine);
   const int nxc = coarse.grid.nx, nyc = coarse.grid.ny, ngc = coarse.grid.ng;
-  const Array3 ac = coarse.a, wxc = coarse.wx, wyc = coarse.wy;
-  const Array3 fa = fine.a, fwx = fine.wx, fwy = fine.wy;
+  const Array3 ac = coarse.a, awc = coarse.a_wall, wxc = coarse.wx, wyc = coarse.wy;
+  const Array3 fa = fine.a, faw = fine.a_wall, fwx = fine.wx, fwy = fine.wy;
+  const int has_wall = fine.a_wall.data() != nullptr ? 1 : 0;
   const int series = rule == CoarseConductance::SeriesParallel ? 1 : 0;
 
   par_for("gf::mg_coarse_mass", coarse.grid.interior(), KOKKOS_LAMBDA(const int k, const int J, const int I) {
-    Real sum = 0;
+    Real mass = 0, wall = 0;
+    const int jm = 2 * (J - ngc) + 1 + f.ng, im = 2 * (I - ngc) + 1 + f.ng;  // inner faces of the 2x2 block
     for (int dj = 0; dj < 2; ++dj) {
       for (int di = 0; di < 2; ++di) {
-        const int j = 2 * (J - ngc) + dj + f.ng, i = 2 * (I - ngc) + di + f.ng;
-        if (cell_diagonal(fs, k, j, i) > fa(k, j, i)) sum += fa(k, j, i);
+        const int j = jm - 1 + dj, i = im - 1 + di;
+        if (!(cell_diagonal(fs, k, j, i) > fa(k, j, i))) continue;  // isolated cell
+        const Real aw = has_wall ? clamp(faw(k, j, i), 0, fa(k, j, i)) : Real(0);
+        mass += fa(k, j, i) - aw;
+        if (aw > 0) {
+          const Real g = Real(0.5) * (fwx(k, j, im) + fwy(k, jm, i));
+          wall += g > 0 ? Real(1) / (Real(0.5) / g + Real(1) / aw) : Real(0.5) * aw;
+        }
       }
     }
-    ac(k, J, I) = sum;
+    ac(k, J, I) = mass + wall;
+    awc(k, J, I) = wall;
   });
 
   const Box xfaces{0, coarse.grid.nk(), ngc, ngc + nyc, ngc, ngc + nxc + 1};
@@ -209,6 +221,7 @@ void Multigrid::allocate(const CellOperator& op) {
     c.dy = 2 * g.dy;
     Level lv;
     lv.op = CellOperator::zeros(c, op.periodic_x, op.periodic_y);
+    lv.op.a_wall = Array3("gf::mg_a_wall_" + std::to_string(levels_.size()), c.nk(), c.nj(), c.ni());
     const std::string n = std::to_string(levels_.size());
     lv.inv_diag = Array3("gf::mg_inv_diag_" + n, c.nk(), c.nj(), c.ni());
     lv.x = Array3("gf::mg_x_" + n, c.nk(), c.nj(), c.ni());

@@ -1,6 +1,7 @@
 #pragma once
 // Test-side construction of diffusion problems for the implicit solvers, and an independent host
 // reference of the operator (assembled face by face, not through the device stencil).
+#include <cmath>
 #include <functional>
 #include <random>
 
@@ -113,15 +114,22 @@ inline Problem build_problem(const gf::Grid& g, bool px, bool py, const Diffusio
 }
 
 // y = A x on the host, accumulated face by face: each coupling w (x_L - x_R) goes to both cells.
-inline Host3 host_apply(const gf::CellOperator& op, const Host3& x) {
+// absolute: y = |A| |x| instead (the scale of the round-off in evaluating A x).
+inline Host3 host_apply(const gf::CellOperator& op, const Host3& x, bool absolute = false) {
   auto a = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), op.a);
   auto wx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), op.wx);
   auto wy = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), op.wy);
   Host3 y("host_y", x.extent(0), x.extent(1), x.extent(2));
   const gf::Box in = op.grid.interior();
   for (int j = in.jl; j < in.ju; ++j)
-    for (int i = in.il; i < in.iu; ++i) y(0, j, i) = a(0, j, i) * x(0, j, i);
+    for (int i = in.il; i < in.iu; ++i) y(0, j, i) = absolute ? a(0, j, i) * std::fabs(x(0, j, i)) : a(0, j, i) * x(0, j, i);
   auto couple = [&](int j1, int i1, int j2, int i2, Real w) {
+    if (absolute) {
+      const Real both = w * (std::fabs(x(0, j1, i1)) + std::fabs(x(0, j2, i2)));
+      y(0, j1, i1) += both;
+      y(0, j2, i2) += both;
+      return;
+    }
     const Real flux = w * (x(0, j1, i1) - x(0, j2, i2));
     y(0, j1, i1) += flux;
     y(0, j2, i2) -= flux;

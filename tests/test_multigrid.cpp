@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
+#include <limits>
+#include <tuple>
 #include <vector>
 
 #include "solvers/multigrid.hpp"
@@ -41,6 +44,13 @@ std::vector<Real> mg_iteration(const Problem& p, const gf::Multigrid& mg, const 
     hist.push_back(interior_norm(g, r));
   }
   return hist;
+}
+
+// Relative round-off floor of any residual b - A x evaluated in double: eps || |A| |x| || / ||b||.
+Real roundoff_floor(const Problem& p, const gf::Array3& x) {
+  const Host3 xh = to_host(x), bh = to_host(p.b);
+  const Host3 ax = host_apply(p.op, xh, true);
+  return std::numeric_limits<Real>::epsilon() * std::sqrt(host_dot(p.op.grid, ax, ax) / host_dot(p.op.grid, bh, bh));
 }
 
 // ||b - A x|| / ||b|| with A applied by the host face assembly.
@@ -196,4 +206,279 @@ TEST(Multigrid, PcgIterationsAreGridIndependent) {
   }
   EXPECT_LE(its.back(), its.front() + 2);
   EXPECT_LE(its.back(), 12);
+}
+
+namespace mg_test {
+
+// A drum-like scene with 1e8 contrasts: outside a circle the cells are covered (identity rows, a
+// no-slip staircase wall moving with rigid rotation); inside, a static core of huge viscosity, a
+// flowing bed, and vacuum above (mass at the floor, conductance 1e-8 of the bed).
+DiffusionSpec drum_scene() {
+  DiffusionSpec s;
+  auto r2 = [](Real x, Real y, Real xc, Real yc) { return (x - xc) * (x - xc) + (y - yc) * (y - yc); };
+  s.covered = [r2](Real x, Real y) { return r2(x, y, 0.5, 0.5) > 0.47 * 0.47; };
+  auto vacuum = [](Real, Real y) { return y > 0.7; };
+  s.eta = [r2, vacuum](Real x, Real y) {
+    if (vacuum(x, y)) return Real(1e-10);
+    return r2(x, y, 0.5, 0.4) < 0.2 * 0.2 ? Real(1e6) : Real(1e-2);
+  };
+  s.mass = [vacuum](Real x, Real y) { return vacuum(x, y) ? Real(1e-6) : Real(1); };
+  s.source = [vacuum](Real x, Real y) { return vacuum(x, y) ? Real(0) : std::sin(7 * x) + Real(0.5); };
+  s.wall = [](Real, Real y) { return -(y - 0.5); };
+  return s;
+}
+
+// Conductance varying smoothly over 6 orders of magnitude, Dirichlet walls.
+DiffusionSpec smooth_contrast_scene() {
+  DiffusionSpec s;
+  s.eta = [](Real x, Real y) { return std::pow(Real(10), 3 * std::sin(2 * kPi * x) * std::sin(kPi * y)); };
+  s.mass = [](Real, Real) { return Real(1); };
+  s.source = [](Real x, Real y) { return std::cos(3 * x + y); };
+  s.wall = [](Real x, Real) { return x; };
+  return s;
+}
+
+}  // namespace mg_test
+
+// (d) 1e8 jumps, vacuum and covered cells: PCG reaches 1e-10 in a bounded number of iterations on
+// every grid, and the solution satisfies the discrete equations (host assembly of A) down to the
+// round-off floor of evaluating A x, eps || |A||x| || / ||b||: with conductances of 1e6 next to masses
+// of h^2 that floor lies above 1e-10, so the true residual cannot be asked to reach 1e-10 in double.
+TEST(Multigrid, PcgConvergesWithCoefficientJumpsOf1e8) {
+  for (int n : {64, 128, 256}) {
+    const Problem p = build_problem(unit_square(n), false, false, drum_scene());
+    gf::Array3 x = zeros_like(p.op.grid);
+    const gf::SolveStats st = solve(p, x, 1e-10, 60);
+    const Real rel = independent_rel_residual(p, x), floor = roundoff_floor(p, x);
+    std::printf("  drum n=%d: %d PCG iterations, rel residual %.2e (independent %.2e, round-off floor %.2e)\n", n,
+                st.iterations, st.rel_residual, rel, floor);
+    EXPECT_TRUE(st.converged) << "n=" << n;
+    EXPECT_LE(st.iterations, 25) << "n=" << n;
+    EXPECT_LE(rel, 1e-10 + floor) << "n=" << n;
+  }
+}
+
+// A warm start from the solution of a nearby problem needs fewer iterations than a cold one.
+TEST(Multigrid, WarmStartSavesIterations) {
+  const Problem p = build_problem(unit_square(128), false, false, drum_scene());
+  gf::Array3 x = zeros_like(p.op.grid);
+  const gf::SolveStats cold = solve(p, x, 1e-10);
+  DiffusionSpec s = drum_scene();
+  const PointFn f0 = s.source;
+  s.source = [f0](Real x, Real y) { return f0(x, y) * Real(1.001); };
+  const Problem p2 = build_problem(unit_square(128), false, false, s);
+  const gf::SolveStats warm = solve(p2, x, 1e-10);
+  EXPECT_TRUE(warm.converged);
+  EXPECT_LT(warm.residual0, 1e-2 * cold.residual0);
+  EXPECT_LT(warm.iterations, cold.iterations);
+  EXPECT_LE(independent_rel_residual(p2, x), 1e-10 + roundoff_floor(p2, x));
+}
+
+namespace mg_test {
+
+// Random SPD-by-construction coefficients: positive mass, conductances spanning 1e8, covered cells.
+Problem random_problem(int nx, int ny, bool px, bool py, unsigned seed) {
+  gf::Grid g = unit_square(nx);
+  g.ny = ny;
+  g.dy = Real(1) / ny;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<Real> u(0, 1);
+  std::vector<Real> eta(std::size_t(nx) * ny), covered(std::size_t(nx) * ny);
+  for (std::size_t c = 0; c < eta.size(); ++c) {
+    eta[c] = std::pow(Real(10), -4 + 8 * u(rng));
+    covered[c] = u(rng) < 0.1;
+  }
+  DiffusionSpec s;
+  auto index = [g](Real x, Real y) { return std::size_t(int(y / g.dy)) * g.nx + std::size_t(int(x / g.dx)); };
+  s.eta = [eta, index](Real x, Real y) { return eta[index(x, y)]; };
+  s.covered = [covered, index](Real x, Real y) { return covered[index(x, y)] > 0; };
+  s.mass = [](Real x, Real y) { return Real(1e-3) + x * y; };
+  return build_problem(g, px, py, s);
+}
+
+}  // namespace mg_test
+
+// The device stencil equals the face-by-face host assembly, and never reads ghost cells.
+TEST(CellOperator, ApplyMatchesFaceAssembly) {
+  for (int periodic : {0, 1}) {
+    const Problem p = random_problem(12, 10, periodic, !periodic, 11);
+    std::mt19937 rng(5);
+    gf::Array3 x = random_field(p.op.grid, rng, -1, 1, /*ghost=*/1e30), y = zeros_like(p.op.grid);
+    p.op.apply(x, y);
+    const Host3 yd = to_host(y), yh = host_apply(p.op, to_host(x));
+    const gf::Box in = p.op.grid.interior();
+    Real worst = 0, scale = 0;
+    for (int j = in.jl; j < in.ju; ++j) {
+      for (int i = in.il; i < in.iu; ++i) {
+        worst = std::fmax(worst, std::fabs(yd(0, j, i) - yh(0, j, i)));
+        scale = std::fmax(scale, std::fabs(yh(0, j, i)));
+      }
+    }
+    EXPECT_LE(worst, 1e-14 * scale) << "periodic=" << periodic;
+  }
+}
+
+// (e) x.Ay == y.Ax and x.Ax > 0; the V-cycle B likewise (what PCG needs of its preconditioner).
+TEST(CellOperator, OperatorAndVcycleAreSymmetricPositive) {
+  for (int periodic : {0, 1}) {
+    const Problem p = random_problem(32, 16, periodic, true, 23);
+    const gf::Grid& g = p.op.grid;
+    gf::Multigrid mg;
+    mg.setup(p.op);
+    EXPECT_EQ(mg.num_levels(), 4);  // 32x16 -> 16x8 -> 8x4 -> 4x2
+    std::mt19937 rng(9);
+    gf::Array3 x = random_field(g, rng, -1, 1), y = random_field(g, rng, -1, 1);
+    gf::Array3 ax = zeros_like(g), ay = zeros_like(g), bx = zeros_like(g), by = zeros_like(g);
+    p.op.apply(x, ax);
+    p.op.apply(y, ay);
+    mg.vcycle(x, bx);
+    mg.vcycle(y, by);
+    const Real xay = interior_dot(g, x, ay), yax = interior_dot(g, y, ax);
+    const Real xby = interior_dot(g, x, by), ybx = interior_dot(g, y, bx);
+    EXPECT_LE(std::fabs(xay - yax), 1e-13 * std::sqrt(interior_dot(g, x, ax) * interior_dot(g, y, ay)));
+    EXPECT_GT(interior_dot(g, x, ax), 0);
+    EXPECT_LE(std::fabs(xby - ybx), 1e-9 * std::sqrt(interior_dot(g, x, bx) * interior_dot(g, y, by)));
+    EXPECT_GT(interior_dot(g, x, bx), 0);
+  }
+}
+
+// Setup on new coefficients of the same grid reuses the hierarchy's memory and stays correct.
+TEST(Multigrid, SetupReusesMemoryOnTheSameGrid) {
+  const Problem p1 = build_problem(unit_square(64), false, false, drum_scene());
+  const Problem p2 = build_problem(unit_square(64), false, false, smooth_contrast_scene());
+  gf::Multigrid mg;
+  mg.setup(p1.op);
+  const Real* coarse_a = mg.level_operator(1).a.data();
+  mg.setup(p2.op);
+  EXPECT_EQ(mg.level_operator(1).a.data(), coarse_a);
+  gf::PcgWorkspace ws;
+  gf::SolveControls c;
+  c.rtol = 1e-10;
+  gf::Array3 x = zeros_like(p2.op.grid);
+  const gf::SolveStats st = gf::solve_mg_pcg(p2.op, mg, p2.b, x, ws, c);
+  std::printf("  smooth 1e6 contrast n=64: %d PCG iterations\n", st.iterations);
+  EXPECT_TRUE(st.converged);
+  EXPECT_LE(st.iterations, 25);
+  EXPECT_LE(independent_rel_residual(p2, x), 1e-10 + roundoff_floor(p2, x));
+}
+
+TEST(Multigrid, RejectsNonPositiveDiagonal) {
+  const Problem p = random_problem(16, 16, false, false, 3);
+  auto a = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p.op.a);
+  auto wx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p.op.wx);
+  auto wy = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p.op.wy);
+  const int j = p.op.grid.ng + 3, i = p.op.grid.ng + 5;  // isolate one cell and give it no mass
+  a(0, j, i) = 0;
+  wx(0, j, i) = wx(0, j, i + 1) = wy(0, j, i) = wy(0, j + 1, i) = 0;
+  Kokkos::deep_copy(p.op.a, a);
+  Kokkos::deep_copy(p.op.wx, wx);
+  Kokkos::deep_copy(p.op.wy, wy);
+  gf::Multigrid mg;
+  EXPECT_THROW(mg.setup(p.op), gf::NumericalError);
+}
+
+namespace mg_test {
+
+// out_c += K (in_c - in_other): a symmetric positive semi-definite coupling of two components.
+void add_coupling(const gf::Box& box, const gf::Array3& kappa, const gf::Array4& in, const gf::Array4& out) {
+  gf::par_for("test_coupling", box, KOKKOS_LAMBDA(int k, int j, int i) {
+    const Real d = kappa(k, j, i) * (in(0, k, j, i) - in(1, k, j, i));
+    out(0, k, j, i) += d;
+    out(1, k, j, i) -= d;
+  });
+}
+
+}  // namespace mg_test
+
+// PCG on a coupled 2-component operator with a block-diagonal preconditioner (one V-cycle per
+// component), as the viscous step uses it; residual checked on the host. The coupling is kept below
+// the cells' own terms (K = 0.3 min(a0, a1)), as the cross terms of a viscous operator are.
+TEST(Pcg, CoupledTwoComponentSystemWithBlockPreconditioner) {
+  const int n = 64;
+  const Problem p0 = build_problem(unit_square(n), false, false, drum_scene());
+  const Problem p1 = build_problem(unit_square(n), true, false, smooth_contrast_scene());
+  const gf::Grid& g = p0.op.grid;
+  const Host3 a0 = to_host(p0.op.a), a1 = to_host(p1.op.a);
+  Host3 kappa_h("test_kappa_h", g.nk(), g.nj(), g.ni());
+  for (int j = 0; j < g.nj(); ++j)
+    for (int i = 0; i < g.ni(); ++i) kappa_h(0, j, i) = 0.3 * std::min(a0(0, j, i), a1(0, j, i));
+  gf::Array3 kappa = zeros_like(g);
+  Kokkos::deep_copy(kappa, kappa_h);
+  gf::Multigrid mg0, mg1;
+  mg0.setup(p0.op);
+  mg1.setup(p1.op);
+  gf::Array4 b("test_b2", 2, g.nk(), g.nj(), g.ni()), x("test_x2", 2, g.nk(), g.nj(), g.ni());
+  Kokkos::deep_copy(gf::component(b, 0), p0.b);
+  std::mt19937 rng(6);
+  Kokkos::deep_copy(gf::component(b, 1), random_field(g, rng, -1, 1));
+  const auto apply = [&](const gf::Array4& in, const gf::Array4& out) {
+    p0.op.apply(gf::component(in, 0), gf::component(out, 0));
+    p1.op.apply(gf::component(in, 1), gf::component(out, 1));
+    add_coupling(g.interior(), kappa, in, out);
+  };
+  const auto block_mg = [&](const gf::Array4& r, const gf::Array4& z) {
+    mg0.vcycle(gf::component(r, 0), gf::component(z, 0));
+    mg1.vcycle(gf::component(r, 1), gf::component(z, 1));
+  };
+  gf::PcgWorkspace ws;
+  ws.reserve(2, g.nk(), g.nj(), g.ni());
+  gf::SolveControls c;
+  c.rtol = 1e-10;
+  const gf::SolveStats st = gf::pcg(g.interior(), apply, block_mg, b, x, ws, c);
+  std::printf("  coupled 2-component n=%d: %d PCG iterations\n", n, st.iterations);
+  EXPECT_TRUE(st.converged);
+  EXPECT_LE(st.iterations, 30);
+  // Host check: b - (A0 x0 + K(x0 - x1), A1 x1 + K(x1 - x0)).
+  const Host3 x0 = to_host(gf::component(x, 0)), x1 = to_host(gf::component(x, 1));
+  const Host3 y0 = host_apply(p0.op, x0), y1 = host_apply(p1.op, x1);
+  const Host3 b0 = to_host(gf::component(b, 0)), b1 = to_host(gf::component(b, 1));
+  const gf::Box in = g.interior();
+  Real rr = 0, bb = 0;
+  for (int j = in.jl; j < in.ju; ++j) {
+    for (int i = in.il; i < in.iu; ++i) {
+      const Real d = kappa_h(0, j, i) * (x0(0, j, i) - x1(0, j, i));
+      const Real r0 = b0(0, j, i) - y0(0, j, i) - d, r1 = b1(0, j, i) - y1(0, j, i) + d;
+      rr += r0 * r0 + r1 * r1;
+      bb += b0(0, j, i) * b0(0, j, i) + b1(0, j, i) * b1(0, j, i);
+    }
+  }
+  const Real floor = std::max(roundoff_floor(p0, gf::component(x, 0)), roundoff_floor(p1, gf::component(x, 1)));
+  EXPECT_LE(std::sqrt(rr / bb), 1e-10 + floor);
+}
+
+// A zero right-hand side gives exactly zero, whatever the warm start.
+TEST(Pcg, ZeroRightHandSideGivesZero) {
+  const Problem p = random_problem(16, 16, true, true, 4);
+  gf::Multigrid mg;
+  mg.setup(p.op);
+  std::mt19937 rng(2);
+  gf::Array3 x = random_field(p.op.grid, rng, -1, 1);
+  gf::PcgWorkspace ws;
+  const gf::SolveStats st = gf::solve_mg_pcg(p.op, mg, zeros_like(p.op.grid), x, ws, gf::SolveControls());
+  EXPECT_TRUE(st.converged);
+  EXPECT_EQ(st.iterations, 0);
+  EXPECT_EQ(interior_norm(p.op.grid, x), 0.0);
+}
+
+// Sizes that are not powers of two: coarsening stops at the first odd size (96x80 -> 6x5), whose
+// level CG solves; a fully odd grid has one level and the "V-cycle" is that CG solve.
+TEST(Multigrid, NonPowerOfTwoGrids) {
+  for (auto [nx, ny, levels] : {std::tuple<int, int, int>{96, 80, 5}, {45, 45, 1}}) {
+    gf::Grid g = unit_square(nx);
+    g.ny = ny;
+    g.dy = Real(1) / ny;
+    const Problem p = build_problem(g, true, false, smooth_contrast_scene());
+    gf::Multigrid mg;
+    mg.setup(p.op);
+    EXPECT_EQ(mg.num_levels(), levels);
+    gf::Array3 x = zeros_like(g);
+    gf::PcgWorkspace ws;
+    gf::SolveControls c;
+    c.rtol = 1e-10;
+    const gf::SolveStats st = gf::solve_mg_pcg(p.op, mg, p.b, x, ws, c);
+    std::printf("  %dx%d (%d levels): %d PCG iterations\n", nx, ny, mg.num_levels(), st.iterations);
+    EXPECT_TRUE(st.converged);
+    EXPECT_LE(st.iterations, 15);
+    EXPECT_LE(independent_rel_residual(p, x), 1e-10 + roundoff_floor(p, x));
+  }
 }

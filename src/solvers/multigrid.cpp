@@ -8,28 +8,59 @@ namespace gf {
 
 namespace {
 
-// Bilinear cell-centred interpolation: fine cell f (interior index) takes 3/4 of its parent f/2 and
-// 1/4 of the coarse cell on its side; at a non-periodic boundary that side cell is the parent itself.
-KOKKOS_INLINE_FUNCTION int interpolation_neighbour(const int f, const int nc, const int periodic) {
-  const int parent = f / 2;
-  int q = (f % 2 == 0) ? parent - 1 : parent + 1;
-  if (q < 0) q = periodic ? nc - 1 : 0;
-  if (q >= nc) q = periodic ? 0 : nc - 1;
-  return q;
-}
+// Operator-dependent interpolation, one direction at a time. Fine cell f takes its parent's value and
+// the value of the coarse cell q on its outer side, weighted by the conductances of the paths to the
+// two coarse centres: to the parent, half the face inside the parent (g_in = 2 w_in); to q, the face
+// between them in series with half the face inside q. Constant coefficients give 3/4, 1/4 (bilinear);
+// across a 1e8 jump or a wall (w = 0) the weight goes to the side f is coupled to.
+struct InterpolationWeights {
+  int parent, q;
+  Real w_parent, w_q;
+};
 
-// 1D prolongation weight from coarse cell c to fine cell f.
-KOKKOS_INLINE_FUNCTION Real interpolation_weight(const int f, const int c, const int nc, const int periodic) {
-  return (f / 2 == c ? Real(0.75) : Real(0)) + (interpolation_neighbour(f, nc, periodic) == c ? Real(0.25) : Real(0));
-}
-
-// Conductance of the path half cell (w1) -> face (w2) -> half cell (w3), any zero cutting it.
-KOKKOS_INLINE_FUNCTION Real series_conductance(const Real w1, const Real w2, const Real w3) {
-  if (!(w1 > 0) || !(w2 > 0) || !(w3 > 0)) return 0;
-  return Real(1) / (Real(0.5) / w1 + Real(1) / w2 + Real(0.5) / w3);
+// Face value of a face line: x faces wx(k, line, f) or y faces wy(k, f, line), f an interior face index.
+KOKKOS_INLINE_FUNCTION Real face_value(const Array3& w, const int xdir, const int k, const int line, const int f,
+                                       const int ng) {
+  return xdir ? w(k, line, f + ng) : w(k, f + ng, line);
 }
 
 KOKKOS_INLINE_FUNCTION int wrap(const int f, const int n) { return f < 0 ? f + n : (f >= n ? f - n : f); }
+
+KOKKOS_INLINE_FUNCTION InterpolationWeights interpolation_weights(const Array3& w, const int xdir, const int k,
+                                                                  const int line, const int f, const int nf,
+                                                                  const int nc, const int periodic, const int ng) {
+  InterpolationWeights iw;
+  iw.parent = f / 2;
+  const int even = f % 2 == 0;
+  iw.q = even ? iw.parent - 1 : iw.parent + 1;
+  const Real g_in = 2 * face_value(w, xdir, k, line, f | 1, ng);
+  Real g_out = 0;
+  bool exists = true;
+  if (iw.q < 0 || iw.q >= nc) {
+    if (periodic) {
+      iw.q = wrap(iw.q, nc);
+    } else {
+      exists = false;
+      iw.q = iw.parent;
+    }
+  }
+  if (exists) {
+    const int across = even ? f : f + 1;    // face between f and q
+    const int inside = even ? f - 1 : f + 2;  // face inside q (2 q + 1)
+    const Real w1 = face_value(w, xdir, k, line, periodic ? wrap(across, nf) : across, ng);
+    const Real w2 = face_value(w, xdir, k, line, periodic ? wrap(inside, nf) : inside, ng);
+    g_out = (w1 > 0 && w2 > 0) ? Real(1) / (Real(1) / w1 + Real(0.5) / w2) : Real(0);
+  }
+  const Real g = g_in + g_out;
+  iw.w_parent = g > 0 ? g_in / g : Real(1);
+  iw.w_q = g > 0 ? g_out / g : Real(0);
+  return iw;
+}
+
+// Weight of coarse cell c in the interpolation iw.
+KOKKOS_INLINE_FUNCTION Real weight_of(const InterpolationWeights& iw, const int c) {
+  return (iw.parent == c ? iw.w_parent : Real(0)) + (iw.q == c ? iw.w_q : Real(0));
+}
 
 struct LevelShape {
   int nx, ny, ng;
@@ -40,19 +71,21 @@ LevelShape shape_of(const CellOperator& op) {
   return {op.grid.nx, op.grid.ny, op.grid.ng, op.periodic_x ? 1 : 0, op.periodic_y ? 1 : 0};
 }
 
-// Coarse coefficients from the fine ones. Mass adds up. A wall seen from the coarse centre is half a
+// Coarse coefficients from the fine ones. A coarse face conductance is 1/2 the sum of the 2 fine faces
+// on it (exact for constant coefficients; unlike a series/harmonic rule it does not weaken near-rigid
+// regions, which made the V-cycle diverge at 1e8 jumps). Mass adds up. A wall seen from the coarse centre is half a
 // fine cell further away: per fine cell, its wall conductance in series with the half-cell path to the
-// coarse centre (the mean of the cell's two faces inside the coarse cell). Fine cells without any
+// coarse centre (the cell's two faces inside the coarse cell; when one of them is cut by a wall or a
+// covered sibling, the coarse centre is no further away and the wall term just adds up). Fine cells without any
 // coupling (covered cells, vacuum with zero conductance) are solved exactly by the smoother and add
 // nothing to the coarse level.
-void build_coarse_operator(const CellOperator& fine, const CellOperator& coarse, const CoarseConductance rule) {
+void build_coarse_operator(const CellOperator& fine, const CellOperator& coarse) {
   const CellStencil fs = fine.stencil();
   const LevelShape f = shape_of(fine);
   const int nxc = coarse.grid.nx, nyc = coarse.grid.ny, ngc = coarse.grid.ng;
   const Array3 ac = coarse.a, awc = coarse.a_wall, wxc = coarse.wx, wyc = coarse.wy;
   const Array3 fa = fine.a, faw = fine.a_wall, fwx = fine.wx, fwy = fine.wy;
   const int has_wall = fine.a_wall.data() != nullptr ? 1 : 0;
-  const int series = rule == CoarseConductance::SeriesParallel ? 1 : 0;
 
   par_for("gf::mg_coarse_mass", coarse.grid.interior(), KOKKOS_LAMBDA(const int k, const int J, const int I) {
     Real mass = 0, wall = 0;
@@ -64,8 +97,8 @@ void build_coarse_operator(const CellOperator& fine, const CellOperator& coarse,
         const Real aw = has_wall ? clamp(faw(k, j, i), 0, fa(k, j, i)) : Real(0);
         mass += fa(k, j, i) - aw;
         if (aw > 0) {
-          const Real g = Real(0.5) * (fwx(k, j, im) + fwy(k, jm, i));
-          wall += g > 0 ? Real(1) / (Real(0.5) / g + Real(1) / aw) : Real(0.5) * aw;
+          const Real gx = fwx(k, j, im), gy = fwy(k, jm, i);
+          wall += (gx > 0 && gy > 0) ? Real(1) / (Real(1) / (gx + gy) + Real(1) / aw) : aw;
         }
       }
     }
@@ -81,14 +114,8 @@ void build_coarse_operator(const CellOperator& fine, const CellOperator& coarse,
       return;
     }
     if (fc == nxc) fc = 0;
-    const int f2 = 2 * fc, f1 = wrap(f2 - 1, f.nx), f3 = f2 + 1;  // fine faces, interior numbering
-    Real sum = 0;
-    for (int dj = 0; dj < 2; ++dj) {
-      const int j = 2 * (J - ngc) + dj + f.ng;
-      const Real w2 = fwx(k, j, f2 + f.ng);
-      sum += series ? series_conductance(fwx(k, j, f1 + f.ng), w2, fwx(k, j, f3 + f.ng)) : Real(0.5) * w2;
-    }
-    wxc(k, J, I) = sum;
+    const int i = 2 * fc + f.ng, j = 2 * (J - ngc) + f.ng;
+    wxc(k, J, I) = Real(0.5) * (fwx(k, j, i) + fwx(k, j + 1, i));
   });
 
   const Box yfaces{0, coarse.grid.nk(), ngc, ngc + nyc + 1, ngc, ngc + nxc};
@@ -99,14 +126,8 @@ void build_coarse_operator(const CellOperator& fine, const CellOperator& coarse,
       return;
     }
     if (fc == nyc) fc = 0;
-    const int f2 = 2 * fc, f1 = wrap(f2 - 1, f.ny), f3 = f2 + 1;
-    Real sum = 0;
-    for (int di = 0; di < 2; ++di) {
-      const int i = 2 * (I - ngc) + di + f.ng;
-      const Real w2 = fwy(k, f2 + f.ng, i);
-      sum += series ? series_conductance(fwy(k, f1 + f.ng, i), w2, fwy(k, f3 + f.ng, i)) : Real(0.5) * w2;
-    }
-    wyc(k, J, I) = sum;
+    const int j = 2 * fc + f.ng, i = 2 * (I - ngc) + f.ng;
+    wyc(k, J, I) = Real(0.5) * (fwy(k, j, i) + fwy(k, j, i + 1));
   });
 }
 
@@ -132,10 +153,11 @@ int count_bad_diagonals(const CellOperator& op) {
   return bad;
 }
 
-// Coarse rhs = P^T r (P bilinear), zero on dead coarse cells.
+// Coarse rhs = P^T r, zero on dead coarse cells.
 void restrict_residual(const CellOperator& fine, const Array3& r, const CellOperator& coarse,
                        const Array3& coarse_inv_diag, const Array3& bc) {
   const LevelShape f = shape_of(fine);
+  const Array3 wx = fine.wx, wy = fine.wy;
   const int nxc = coarse.grid.nx, nyc = coarse.grid.ny, ngc = coarse.grid.ng;
   par_for("gf::mg_restrict", coarse.grid.interior(), KOKKOS_LAMBDA(const int k, const int J, const int I) {
     if (coarse_inv_diag(k, J, I) == 0) {
@@ -150,32 +172,34 @@ void restrict_residual(const CellOperator& fine, const Array3& r, const CellOper
         if (!f.periodic_y) continue;
         jf = wrap(jf, f.ny);
       }
-      const Real wj = interpolation_weight(jf, Jc, nyc, f.periodic_y);
-      if (wj == 0) continue;
       for (int di = -1; di <= 2; ++di) {
         int iff = 2 * Ic + di;
         if (iff < 0 || iff >= f.nx) {
           if (!f.periodic_x) continue;
           iff = wrap(iff, f.nx);
         }
-        sum += wj * interpolation_weight(iff, Ic, nxc, f.periodic_x) * r(k, jf + f.ng, iff + f.ng);
+        const InterpolationWeights px = interpolation_weights(wx, 1, k, jf + f.ng, iff, f.nx, nxc, f.periodic_x, f.ng);
+        const InterpolationWeights py = interpolation_weights(wy, 0, k, iff + f.ng, jf, f.ny, nyc, f.periodic_y, f.ng);
+        const Real w = weight_of(px, Ic) * weight_of(py, Jc);
+        if (w != 0) sum += w * r(k, jf + f.ng, iff + f.ng);
       }
     }
     bc(k, J, I) = sum;
   });
 }
 
-// x += P xc (bilinear).
+// x += P xc.
 void prolong_add(const CellOperator& fine, const Array3& x, const CellOperator& coarse, const Array3& xc) {
   const LevelShape f = shape_of(fine);
+  const Array3 wx = fine.wx, wy = fine.wy;
   const int nxc = coarse.grid.nx, nyc = coarse.grid.ny, ngc = coarse.grid.ng;
   par_for("gf::mg_prolong_add", fine.grid.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
     const int fj = j - f.ng, fi = i - f.ng;
-    const int J = fj / 2 + ngc, I = fi / 2 + ngc;
-    const int Jn = interpolation_neighbour(fj, nyc, f.periodic_y) + ngc;
-    const int In = interpolation_neighbour(fi, nxc, f.periodic_x) + ngc;
-    x(k, j, i) += Real(0.5625) * xc(k, J, I) + Real(0.1875) * (xc(k, J, In) + xc(k, Jn, I)) +
-                  Real(0.0625) * xc(k, Jn, In);
+    const InterpolationWeights px = interpolation_weights(wx, 1, k, j, fi, f.nx, nxc, f.periodic_x, f.ng);
+    const InterpolationWeights py = interpolation_weights(wy, 0, k, i, fj, f.ny, nyc, f.periodic_y, f.ng);
+    const int I = px.parent + ngc, Iq = px.q + ngc, J = py.parent + ngc, Jq = py.q + ngc;
+    x(k, j, i) += py.w_parent * (px.w_parent * xc(k, J, I) + px.w_q * xc(k, J, Iq)) +
+                  py.w_q * (px.w_parent * xc(k, Jq, I) + px.w_q * xc(k, Jq, Iq));
   });
 }
 
@@ -244,7 +268,7 @@ void Multigrid::setup(const CellOperator& op) {
   }
   compute_inverse_diagonal(op, levels_[0].inv_diag);
   for (std::size_t l = 1; l < levels_.size(); ++l) {
-    build_coarse_operator(levels_[l - 1].op, levels_[l].op, options_.coarse_conductance);
+    build_coarse_operator(levels_[l - 1].op, levels_[l].op);
     compute_inverse_diagonal(levels_[l].op, levels_[l].inv_diag);
   }
 }
@@ -307,7 +331,6 @@ void Multigrid::solve_coarsest(const Level& lv, const Array3& b, const Array3& x
 
 SolveStats solve_mg_pcg(const CellOperator& op, const Multigrid& mg, const Array3& b, const Array3& x,
                         PcgWorkspace& ws, const SolveControls& controls) {
-  ws.reserve(1, op.grid.nk(), op.grid.nj(), op.grid.ni());
   const auto apply = [&op](const Array4& in, const Array4& out) { op.apply(component(in, 0), component(out, 0)); };
   const auto vcycle = [&mg](const Array4& r, const Array4& z) { mg.vcycle(component(r, 0), component(z, 0)); };
   return pcg(op.grid.interior(), apply, vcycle, as_components(b), as_components(x), ws, controls);

@@ -1,8 +1,10 @@
 #pragma once
 // Geometric multigrid V-cycle for CellOperator on the cell-centred hierarchy (2x2 cells -> 1),
 // meant as the preconditioner of CG. Symmetric by construction (red-black Gauss-Seidel pre-sweeps
-// mirrored by black-red post-sweeps, restriction = transpose of bilinear prolongation, SPD coarse
-// operators, coarsest level solved by CG to round-off), so it is a valid CG preconditioner.
+// mirrored by black-red post-sweeps, restriction = transpose of the prolongation, SPD rediscretised
+// coarse operators, coarsest level solved by CG to round-off), so it is a valid CG preconditioner.
+// The prolongation is operator-dependent (bilinear for constant coefficients, follows the coupling
+// across jumps): with plain bilinear interpolation PCG stalled at 1e8 contrasts.
 #include <vector>
 
 #include "solvers/cell_operator.hpp"
@@ -10,17 +12,10 @@
 
 namespace gf {
 
-// How a coarse face conductance is built from the fine ones (both exact for constant coefficients).
-enum class CoarseConductance {
-  FaceAverage,     // 1/2 * sum of the 2 fine faces on the coarse face
-  SeriesParallel,  // per fine row: the half-cell / face / half-cell path in series; the 2 rows in parallel
-};
-
 struct MultigridOptions {
   int pre_sweeps = 2;   // red-black Gauss-Seidel sweeps before the coarse correction
   int post_sweeps = 2;  // ... and after (same count keeps the V-cycle symmetric)
   int min_coarse_cells = 2;  // coarsen only while the coarse level has at least this many cells per direction
-  CoarseConductance coarse_conductance = CoarseConductance::SeriesParallel;
   double coarsest_rtol = 1e-12;  // Jacobi-CG on the coarsest level
   int coarsest_max_iterations = 500;
 };
@@ -55,7 +50,7 @@ class Multigrid {
 
   MultigridOptions options_;
   std::vector<Level> levels_;
-  PcgWorkspace coarsest_ws_;
+  mutable PcgWorkspace coarsest_ws_;  // sized in setup, so pcg's reserve never allocates in vcycle
 };
 
 // Scalar solve: PCG on op preconditioned by one V-cycle of mg (set up on op), warm-started from x.

@@ -28,15 +28,18 @@ struct SolveStats {
 struct PcgWorkspace {
   Array4 r, z, p, q;
   void reserve(int ncomp, int nk, int nj, int ni);
+  void reserve_like(const Array4& v) { reserve(v.extent_int(0), v.extent_int(1), v.extent_int(2), v.extent_int(3)); }
 };
 
 // Solves A x = b from the warm start x. apply_op(in, out): out = A in; apply_prec(r, z): z = M r;
 // both on the cells of box, for every component, and both symmetric positive definite.
+// ws is sized like b on first use and reused afterwards.
 // Not converging within max_iterations is reported in the stats (the caller decides); a breakdown
 // (non-positive curvature or non-finite numbers) throws NumericalError.
 template <class ApplyOp, class ApplyPrec>
 SolveStats pcg(const Box& box, const ApplyOp& apply_op, const ApplyPrec& apply_prec, const Array4& b,
-               const Array4& x, const PcgWorkspace& ws, const SolveControls& controls) {
+               const Array4& x, PcgWorkspace& ws, const SolveControls& controls) {
+  ws.reserve_like(b);
   SolveStats st;
   const double bnorm = std::sqrt(dot(box, b, b));
   if (!std::isfinite(bnorm)) throw NumericalError("pcg: right-hand side is not finite");

@@ -122,7 +122,7 @@ inline Host3 host_apply(const gf::CellOperator& op, const Host3& x, bool absolut
   Host3 y("host_y", x.extent(0), x.extent(1), x.extent(2));
   const gf::Box in = op.grid.interior();
   for (int j = in.jl; j < in.ju; ++j)
-    for (int i = in.il; i < in.iu; ++i) y(0, j, i) = absolute ? a(0, j, i) * std::fabs(x(0, j, i)) : a(0, j, i) * x(0, j, i);
+    for (int i = in.il; i < in.iu; ++i) y(0, j, i) = a(0, j, i) * (absolute ? std::fabs(x(0, j, i)) : x(0, j, i));
   auto couple = [&](int j1, int i1, int j2, int i2, Real w) {
     if (absolute) {
       const Real both = w * (std::fabs(x(0, j1, i1)) + std::fabs(x(0, j2, i2)));

@@ -71,14 +71,15 @@ LevelShape shape_of(const CellOperator& op) {
   return {op.grid.nx, op.grid.ny, op.grid.ng, op.periodic_x ? 1 : 0, op.periodic_y ? 1 : 0};
 }
 
-// Coarse coefficients from the fine ones. A coarse face conductance is 1/2 the sum of the 2 fine faces
-// on it (exact for constant coefficients; unlike a series/harmonic rule it does not weaken near-rigid
-// regions, which made the V-cycle diverge at 1e8 jumps). Mass adds up. A wall seen from the coarse centre is half a
-// fine cell further away: per fine cell, its wall conductance in series with the half-cell path to the
-// coarse centre (the cell's two faces inside the coarse cell; when one of them is cut by a wall or a
-// covered sibling, the coarse centre is no further away and the wall term just adds up). Fine cells without any
-// coupling (covered cells, vacuum with zero conductance) are solved exactly by the smoother and add
-// nothing to the coarse level.
+// Coarse coefficients from the fine ones.
+// - Face conductance: 1/2 the sum of the 2 fine faces on the coarse face (exact for constant
+//   coefficients; a series/harmonic rule weakens near-rigid regions and made the V-cycle diverge
+//   at 1e8 jumps).
+// - Mass adds up. A wall seen from the coarse centre is half a fine cell further away: its
+//   conductance goes in series with the path through the cell's two faces inside the coarse cell;
+//   when one of those is cut (wall, covered sibling) the centre is no further and it just adds up.
+// - Fine cells without any coupling (covered cells, vacuum with zero conductance) are solved
+//   exactly by the smoother and add nothing.
 void build_coarse_operator(const CellOperator& fine, const CellOperator& coarse) {
   const CellStencil fs = fine.stencil();
   const LevelShape f = shape_of(fine);

@@ -37,17 +37,26 @@ KOKKOS_INLINE_FUNCTION SideRecon reconstruct_side(const CellPrim& M, const CellP
   f.ut = C.ut + half * limited_slope(C.ut - M.ut, P.ut - C.ut, lim);
   f.T = max2(C.T + half * limited_slope(C.T - M.T, P.T - C.T, lim), Real(0));
   f.c = clamp(C.c + half * limited_slope(C.c - M.c, P.c - C.c, lim), Real(0), Real(1));
-  const Real dm = C.p - M.p - g_d * h * Real(0.5) * (M.Phi + C.Phi);
-  const Real dp = P.p - C.p - g_d * h * Real(0.5) * (C.Phi + P.Phi);
-  const Real sigma = limited_slope(dm, dp, lim);
-  const Real p_unclamped = C.p + half * (g_d * C.Phi * h + sigma);
-  f.p = max2(p_unclamped, Real(0));
-  r.correction = C.p + half * sigma - f.p;
-  // Where the pressure says nothing about Phi (T = 0 and p = 0: a dry, pressureless region), the
-  // limited linear reconstruction of Phi itself is used.
   const Real Phi_lin = C.Phi + half * limited_slope(C.Phi - M.Phi, P.Phi - C.Phi, lim);
   const Real Pm = phimax(f.c, mat.packing);
-  f.Phi = Phi_from_pressure(f.p, f.T, Pm, mat.Phi0, mat.T0, Phi_lin);
+  if (C.Phi >= mat.Phi0) {
+    // Dense (yield-supported) cell: hydrostatic reconstruction of the pressure.
+    const Real dm = C.p - M.p - g_d * h * Real(0.5) * (M.Phi + C.Phi);
+    const Real dp = P.p - C.p - g_d * h * Real(0.5) * (C.Phi + P.Phi);
+    const Real sigma = limited_slope(dm, dp, lim);
+    f.p = max2(C.p + half * (g_d * C.Phi * h + sigma), Real(0));
+    r.correction = C.p + half * sigma - f.p;
+    // Where the pressure says nothing about Phi (T = 0 and p = 0 at a free surface) the limited
+    // linear Phi, capped at Phi0, is used.
+    f.Phi = Phi_from_pressure(f.p, f.T, Pm, mat.Phi0, mat.T0, Phi_lin);
+  } else {
+    // Dilute cell: its pressure scale height can be far below h (T -> 0 makes it pressureless), so a
+    // hydrostatic extrapolation would invent dense face states. Plain MUSCL of Phi, the face pressure
+    // from the EOS, and the whole weight Phi_C g_d h as the explicit source (split over the faces).
+    f.Phi = clamp(Phi_lin, Real(0), Real(0.999) * Pm);
+    f.p = pressure(f.Phi, f.T, compress_G(f.Phi, Pm), mat);
+    r.correction = -half * g_d * C.Phi * h;
+  }
   f.cs = safe_sqrt(sound_speed2(f.Phi, f.T, f.c, mat));
   return r;
 }

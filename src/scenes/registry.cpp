@@ -8,9 +8,11 @@
 namespace gf {
 
 const std::vector<SceneDef>& scene_registry() {
-  static const std::vector<SceneDef> defs = {
-      advection_scene_def(),
-  };
+  static const std::vector<SceneDef> defs = [] {
+    std::vector<SceneDef> d = {advection_scene_def()};
+    for (auto& f : flow_scene_defs()) d.push_back(std::move(f));
+    return d;
+  }();
   return defs;
 }
 

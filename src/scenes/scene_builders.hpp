@@ -1,7 +1,10 @@
 #pragma once
 // One definition per scene; each lives in its own scenes/<name>_case.cpp.
+#include <vector>
+
 #include "scenes/registry.hpp"
 
 namespace gf {
 SceneDef advection_scene_def();
+std::vector<SceneDef> flow_scene_defs();  // haff, haff-yield, lithostatic, shear, dam-break, acoustic
 }  // namespace gf

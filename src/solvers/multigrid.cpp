@@ -317,6 +317,20 @@ void Multigrid::smooth(const Level& lv, const Array3& b, const Array3& x, const 
 void Multigrid::solve_coarsest(const Level& lv, const Array3& b, const Array3& x) const {
   const Box box = lv.op.grid.interior();
   set_zero(box, x);
+  if (box.size() <= options_.coarsest_sweep_cells) {
+    // Small coarsest grid: a fixed number of symmetric Gauss-Seidel sweeps. Linear and symmetric, so
+    // the V-cycle stays a fixed SPD preconditioner, and a few dozen launches instead of hundreds of
+    // CG iterations (which dominated whole time steps on small grids).
+    for (int s = 0; s < options_.coarsest_sweeps; ++s) {
+      smooth(lv, b, x, 0);
+      smooth(lv, b, x, 1);
+    }
+    for (int s = 0; s < options_.coarsest_sweeps; ++s) {
+      smooth(lv, b, x, 1);
+      smooth(lv, b, x, 0);
+    }
+    return;
+  }
   const CellOperator& op = lv.op;
   const Array3 inv_diag = lv.inv_diag;
   const auto apply = [&op](const Array4& in, const Array4& out) { op.apply(component(in, 0), component(out, 0)); };

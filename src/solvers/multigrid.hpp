@@ -18,6 +18,8 @@ struct MultigridOptions {
   int min_coarse_cells = 2;  // coarsen only while the coarse level has at least this many cells per direction
   double coarsest_rtol = 1e-12;  // Jacobi-CG on the coarsest level
   int coarsest_max_iterations = 500;
+  int coarsest_sweep_cells = 256;  // coarsest grids up to this size get symmetric GS sweeps instead of CG
+  int coarsest_sweeps = 8;         // forward + backward pairs at such a coarsest level
 };
 
 class Multigrid {

@@ -1,0 +1,85 @@
+#pragma once
+// The explicit part of the flow: primitives from the conserved state, then the well-balanced
+// HLLC face fluxes (advection, pressure, gravity through the hydrostatic correction) and, with
+// segregation compiled in, the exact Godunov segregation flux of phi.
+#include "kernels/hydrostatic.hpp"
+#include "kernels/segregation.hpp"
+#include "physics/flow/flow_layout.hpp"
+#include "physics/flow/flow_setup.hpp"
+#include "physics/flux_divergence.hpp"
+
+namespace gf::flow {
+
+// W = primitives of U on every cell (ghosts included).
+template <bool kSeg>
+void compute_primitives(const Grid& grid, const Material& mat, Real Phi_vacuum, const Array4& U, const Array4& W) {
+  par_for("flow_primitives", grid.all(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    const Real Phi = U(kPhi, k, j, i);
+    const bool filled = Phi > Phi_vacuum;
+    const Real inv = filled ? 1 / Phi : Real(0);
+    const Real ux = U(kMx, k, j, i) * inv, uy = U(kMy, k, j, i) * inv;
+    const Real T = max2(U(kPT, k, j, i) * inv, Real(0));
+    Real c = Real(0);
+    if constexpr (kSeg) c = clamp(U(kSmall, k, j, i) * inv, Real(0), Real(1));
+    const Real G = compress_G(Phi, phimax(c, mat.packing));
+    W(wPhi, k, j, i) = Phi;
+    W(wUx, k, j, i) = ux;
+    W(wUy, k, j, i) = uy;
+    W(wT, k, j, i) = T;
+    W(wC, k, j, i) = c;
+    W(wP, k, j, i) = pressure(Phi, T, G, mat);
+  });
+}
+
+template <bool kSeg>
+struct FlowFaceFlux {
+  static constexpr int NV = num_conserved<kSeg>();
+  Array4 W;
+  Grid grid;
+  Material mat;
+  Limiter lim;
+  Real g[2];
+  Real Phi_vacuum, S0;
+  bool wall_lo[2], wall_hi[2];
+
+  KOKKOS_INLINE_FUNCTION CellPrim prim(int d, int k, int j, int i) const {
+    const int n = d == 0 ? wUx : wUy, t = d == 0 ? wUy : wUx;
+    return {W(wPhi, k, j, i), W(n, k, j, i), W(t, k, j, i), W(wT, k, j, i), W(wC, k, j, i), W(wP, k, j, i)};
+  }
+
+  // Flux through the low face of cell (k, j, i) in direction d, as seen by the cell on the right of
+  // it (for_right = true) or on the left: the two differ only by their own hydrostatic correction.
+  KOKKOS_INLINE_FUNCTION FluxVec<NV> operator()(int d, int k, int j, int i, bool for_right) const {
+    const Real h = d == 0 ? grid.dx : grid.dy;
+    const Real gd = g[d];
+    int km = k, jm = j, im = i, kmm = k, jmm = j, imm = i, kp = k, jp = j, ip = i;
+    step_along(d, -1, km, jm, im);
+    step_along(d, -2, kmm, jmm, imm);
+    step_along(d, 1, kp, jp, ip);
+    const CellPrim Lm = prim(d, kmm, jmm, imm), L = prim(d, km, jm, im), R = prim(d, k, j, i), Rp = prim(d, kp, jp, ip);
+    const SideRecon sl = reconstruct_side(Lm, L, R, Real(1), gd, h, lim, mat);
+    const SideRecon sr = reconstruct_side(L, R, Rp, Real(-1), gd, h, lim, mat);
+    const int face = d == 0 ? i - grid.ng : j - grid.ng;
+    const int n = d == 0 ? grid.nx : grid.ny;
+    FlowFlux f;
+    if (face == 0 && wall_lo[d]) f = wall_flux(sr.face, Phi_vacuum, false);
+    else if (face == n && wall_hi[d]) f = wall_flux(sl.face, Phi_vacuum, true);
+    else f = hllc_flux(sl.face, sr.face, Phi_vacuum);
+    FluxVec<NV> out;
+    out.v[kPhi] = f.mass;
+    out.v[kMx + d] = f.mom_n + (for_right ? sr.correction : sl.correction);
+    out.v[kMx + (1 - d)] = f.mom_t;
+    out.v[kPT] = f.heat;
+    if constexpr (kSeg) {
+      // Segregation acts only between filled faces; walls carry no flux of phi.
+      const Real Phi_f = min2(sl.face.Phi, sr.face.Phi);
+      const Real T_f = min2(sl.face.T, sr.face.T);
+      const Real q_n = segregation_q_n(S0, T_f, gd);
+      const bool wall = (face == 0 && wall_lo[d]) || (face == n && wall_hi[d]);
+      out.v[kSmall] = wall ? Real(0) : segregation_face_flux(f.mass, sl.face.c, sr.face.c, Phi_f, q_n);
+    }
+    return out;
+  }
+};
+
+}  // namespace gf::flow

@@ -1,0 +1,229 @@
+#include "physics/flow/flow_scene.hpp"
+
+#include "core/errors.hpp"
+#include "core/phase_timer.hpp"
+#include "kernels/temperature_relaxation.hpp"
+#include "physics/flow/flow_hyperbolic.hpp"
+#include "physics/flow/flow_viscous.hpp"
+#include "physics/flow/velocity_gradient.hpp"
+#include "physics/ssp_rk.hpp"
+
+namespace gf {
+
+using namespace flow;
+
+template <bool kSeg>
+FlowScene<kSeg>::FlowScene(const FlowSetup& setup) : setup_(setup) {
+  StateLayout layout;
+  layout.add_scalar("Phi");
+  layout.add_vector("Phi_u", 2);
+  layout.add_scalar("Phi_T");
+  if constexpr (kSeg) layout.add_scalar("phi");
+  state_ = make_state(setup.grid, layout);
+  parity_ = mirror_parity(layout);
+  const Grid& g = setup.grid;
+  U0_ = Array4("flow_U0", NV, g.nk(), g.nj(), g.ni());
+  dUdt_ = Array4("flow_dUdt", NV, g.nk(), g.nj(), g.ni());
+  W_ = Array4("flow_W", kNumPrim, g.nk(), g.nj(), g.ni());
+  if (setup.viscous) viscous_ = std::make_unique<FlowViscousSolver>(setup);
+}
+
+template <bool kSeg>
+FlowScene<kSeg>::~FlowScene() = default;
+
+template <bool kSeg>
+void FlowScene<kSeg>::set_primitives(const Array4& Win) {
+  const Array4 U = state_.U;
+  const Real vac = setup_.Phi_vacuum;
+  par_for("flow_set_primitives", state_.grid.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    const Real Phi = max2(Win(0, k, j, i), Real(0));
+    const bool filled = Phi > vac;
+    U(kPhi, k, j, i) = Phi;
+    U(kMx, k, j, i) = filled ? Phi * Win(1, k, j, i) : Real(0);
+    U(kMy, k, j, i) = filled ? Phi * Win(2, k, j, i) : Real(0);
+    U(kPT, k, j, i) = filled ? Phi * max2(Win(3, k, j, i), Real(0)) : Real(0);
+    if constexpr (kSeg) U(kSmall, k, j, i) = Phi * clamp(Win(4, k, j, i), Real(0), Real(1));
+  });
+  fill(state_.U);
+}
+
+template <bool kSeg>
+void FlowScene<kSeg>::fill(const Array4& U) const {
+  fill_ghosts(state_.grid, setup_.bc, parity_, U);
+}
+
+template <bool kSeg>
+void FlowScene<kSeg>::update_primitives() const {
+  compute_primitives<kSeg>(state_.grid, setup_.material, setup_.Phi_vacuum, state_.U, W_);
+}
+
+template <bool kSeg>
+Real FlowScene<kSeg>::stable_dt() const {
+  update_primitives();
+  const Array4 W = W_;
+  const Grid g = state_.grid;
+  const Material mat = setup_.material;
+  const Real S0 = kSeg ? setup_.S0 : Real(0);
+  const Real gabs = kmath::sqrt(sqr(setup_.gravity[0]) + sqr(setup_.gravity[1]));
+  Real rate = 0;
+  par_reduce("flow_stable_dt", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i, Real& r) {
+    const Real cs = safe_sqrt(sound_speed2(W(wPhi, k, j, i), W(wT, k, j, i), W(wC, k, j, i), mat));
+    const Real q = S0 * safe_sqrt(W(wT, k, j, i)) * gabs;  // fastest segregation wave
+    const Real ri = (kmath::fabs(W(wUx, k, j, i)) + cs + q) / g.dx + (kmath::fabs(W(wUy, k, j, i)) + cs + q) / g.dy;
+    r = max2(r, ri);
+  }, Kokkos::Max<Real>(rate));
+  return rate > 0 ? setup_.cfl / rate : Real(1e30);
+}
+
+template <bool kSeg>
+void FlowScene<kSeg>::rhs(const Array4& U, const Array4& dUdt) const {
+  compute_primitives<kSeg>(state_.grid, setup_.material, setup_.Phi_vacuum, U, W_);
+  FlowFaceFlux<kSeg> ff;
+  ff.W = W_;
+  ff.grid = state_.grid;
+  ff.mat = setup_.material;
+  ff.lim = setup_.limiter;
+  ff.g[0] = setup_.gravity[0];
+  ff.g[1] = setup_.gravity[1];
+  ff.Phi_vacuum = setup_.Phi_vacuum;
+  ff.S0 = setup_.S0;
+  for (int d = 0; d < 2; ++d) {
+    ff.wall_lo[d] = setup_.bc.lo[d] == BoundaryKind::Wall;
+    ff.wall_hi[d] = setup_.bc.hi[d] == BoundaryKind::Wall;
+  }
+  flux_divergence<NV>("flow_flux_divergence", state_.grid, ff, dUdt);
+}
+
+template <bool kSeg>
+void FlowScene<kSeg>::local_sources(Real dt) {
+  // Heating by the (frozen) velocity gradient and collisional dissipation, integrated exactly.
+  update_primitives();
+  if (viscous_) viscous_->fill_velocity_ghosts(W_);
+  const Array4 U = state_.U, W = W_;
+  const Grid g = state_.grid;
+  const Material mat = setup_.material;
+  const bool symmetric = setup_.stress == ViscousStress::Symmetric;
+  const Real vac = setup_.Phi_vacuum;
+  par_for("flow_local_sources", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    const Real Phi = W(wPhi, k, j, i);
+    if (!(Phi > vac)) {
+      U(kPT, k, j, i) = 0;
+      return;
+    }
+    const VelocityGradient du = velocity_gradient(W, g, k, j, i);
+    const Real S2 = symmetric ? shear_rate2_symmetric(du) : shear_rate2_gradient(du);
+    const Real G = compress_G(Phi, phimax(W(wC, k, j, i), mat.packing));
+    const Real py = p_yield(Phi, G, mat);
+    const Real T = relax_temperature(W(wT, k, j, i), dt, S2, G, py, Phi, mat);
+    U(kPT, k, j, i) = Phi * T;
+  });
+}
+
+template <bool kSeg>
+void FlowScene<kSeg>::advance(Real dt) {
+  {
+    ScopedPhase phase("hyperbolic");
+    auto L = [&](const Array4& U, const Array4& dUdt) { rhs(U, dUdt); };
+    auto F = [&](const Array4& U) { fill(U); };
+    ssp_rk2(state_.grid, NV, dt, state_.U, U0_, dUdt_, L, F);
+  }
+  if (viscous_) {
+    ScopedPhase phase("implicit_viscous");
+    update_primitives();
+    const auto st = viscous_->solve(state_.U, W_, dt);
+    stats_.viscous_iterations = st.viscous_iterations;
+    stats_.viscous_residual = st.viscous_residual;
+    stats_.conduction_iterations = st.conduction_iterations;
+    stats_.conduction_residual = st.conduction_residual;
+    fill(state_.U);
+  }
+  if (setup_.local_sources) {
+    ScopedPhase phase("local_sources");
+    local_sources(dt);
+    fill(state_.U);
+  }
+  state_.time += dt;
+  ++state_.step;
+}
+
+template <bool kSeg>
+Real FlowScene<kSeg>::max_speed() const {
+  update_primitives();
+  const Array4 W = W_;
+  Real m = 0;
+  par_reduce("flow_max_speed", state_.grid.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i, Real& r) {
+    r = max2(r, kmath::sqrt(sqr(W(wUx, k, j, i)) + sqr(W(wUy, k, j, i))));
+  }, Kokkos::Max<Real>(m));
+  return m;
+}
+
+template <bool kSeg>
+Diagnostics FlowScene<kSeg>::diagnostics() const {
+  const Array4 U = state_.U;
+  const Grid& g = state_.grid;
+  const Real V = g.cell_volume();
+  const Real vac = setup_.Phi_vacuum;
+  Diagnostics d;
+  d.total_mass = V * sum_over("flow_mass", g.interior(), KOKKOS_LAMBDA(int k, int j, int i) { return U(kPhi, k, j, i); });
+  if constexpr (kSeg)
+    d.total_small = V * sum_over("flow_small_mass", g.interior(), KOKKOS_LAMBDA(int k, int j, int i) { return U(kSmall, k, j, i); });
+  d.kinetic_energy = V * sum_over("flow_kinetic_energy", g.interior(), KOKKOS_LAMBDA(int k, int j, int i) {
+    const Real Phi = U(kPhi, k, j, i);
+    return Phi > vac ? Real(0.5) * (sqr(U(kMx, k, j, i)) + sqr(U(kMy, k, j, i))) / Phi : Real(0);
+  });
+  Real Tmax = 0;
+  par_reduce("flow_max_T", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i, Real& r) {
+    const Real Phi = U(kPhi, k, j, i);
+    r = max2(r, Phi > vac ? U(kPT, k, j, i) / Phi : Real(0));
+  }, Kokkos::Max<Real>(Tmax));
+  d.max_T = Tmax;
+  return d;
+}
+
+template <bool kSeg>
+std::vector<io::FieldData> FlowScene<kSeg>::output_fields() const {
+  update_primitives();
+  const Grid& g = state_.grid;
+  const Material mat = setup_.material;
+  const Array4 W = W_;
+  Array3 pm("flow_Phimax", g.nk(), g.nj(), g.ni());
+  par_for("flow_output_phimax", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    pm(k, j, i) = phimax(W(wC, k, j, i), mat.packing);
+  });
+  std::vector<io::FieldData> out;
+  std::vector<double> ux = interior_to_host(g, W, wUx), uy = interior_to_host(g, W, wUy);
+  std::vector<double> u(ux);
+  u.insert(u.end(), uy.begin(), uy.end());
+  out.push_back({"Phi", 1, interior_to_host(g, W, wPhi)});
+  if constexpr (kSeg) {
+    out.push_back({"phi", 1, interior_to_host(g, state_.U, kSmall)});
+    out.push_back({"c", 1, interior_to_host(g, W, wC)});
+  }
+  out.push_back({"u", 2, std::move(u)});
+  out.push_back({"T", 1, interior_to_host(g, W, wT)});
+  out.push_back({"p", 1, interior_to_host(g, W, wP)});
+  out.push_back({"Phimax", 1, interior_to_host(g, pm)});
+  return out;
+}
+
+template <bool kSeg>
+std::vector<std::string> FlowScene<kSeg>::extra_columns() const {
+  return {"viscous_iterations", "viscous_residual", "conduction_iterations", "conduction_residual"};
+}
+
+template <bool kSeg>
+std::vector<double> FlowScene<kSeg>::extra_values() const {
+  return {double(stats_.viscous_iterations), stats_.viscous_residual, double(stats_.conduction_iterations),
+          stats_.conduction_residual};
+}
+
+template <bool kSeg>
+std::optional<ErrorNorms> FlowScene<kSeg>::error_vs_exact() const {
+  if (!exact_error_) return std::nullopt;
+  return exact_error_(*this);
+}
+
+template class FlowScene<false>;
+template class FlowScene<true>;
+
+}  // namespace gf

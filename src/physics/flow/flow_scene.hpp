@@ -1,0 +1,69 @@
+#pragma once
+// The hybrid kinetic-theory / soil-mechanics flow (MODEL.md sections 1, 3, 4) on a Cartesian grid:
+// explicit well-balanced HLLC for advection, pressure and gravity (SSP-RK2); the stiff local
+// T source updated exactly; viscous stress and heat conduction implicit (MG-preconditioned CG).
+// Segregation of the small particles is compiled in only when kSeg is true.
+#include <functional>
+#include <memory>
+
+#include "physics/flow/flow_layout.hpp"
+#include "physics/flow/flow_setup.hpp"
+#include "physics/scene.hpp"
+
+namespace gf {
+
+class FlowViscousSolver;
+
+// Per-step solver numbers (for history.csv).
+struct FlowStepStats {
+  int viscous_iterations = 0, conduction_iterations = 0;
+  double viscous_residual = 0, conduction_residual = 0;
+};
+
+template <bool kSeg>
+class FlowScene final : public Scene {
+ public:
+  static constexpr int NV = flow::num_conserved<kSeg>();
+
+  explicit FlowScene(const FlowSetup& setup);
+  ~FlowScene() override;
+
+  // Sets U from primitives given on the interior: W(0..4) = Phi, u_x, u_y, T, c.
+  void set_primitives(const Array4& W);
+
+  Real stable_dt() const override;
+  void advance(Real dt) override;
+  Diagnostics diagnostics() const override;
+  std::vector<io::FieldData> output_fields() const override;
+  std::vector<std::string> extra_columns() const override;
+  std::vector<double> extra_values() const override;
+  std::optional<ErrorNorms> error_vs_exact() const override;
+
+  // A case with an exact solution installs how to measure the error of this scene against it.
+  void set_exact_error(std::function<ErrorNorms(const FlowScene&)> f) { exact_error_ = std::move(f); }
+
+  const FlowSetup& setup() const { return setup_; }
+  const Array4& primitives() const { return W_; }  // valid after update_primitives()
+  void update_primitives() const;
+  const FlowStepStats& last_stats() const { return stats_; }
+  // Max over interior cells of |u| (m/s), and min/max of Phi, Phi - phi, T, for checks.
+  Real max_speed() const;
+
+ private:
+  void fill(const Array4& U) const;
+  void rhs(const Array4& U, const Array4& dUdt) const;
+  void local_sources(Real dt);
+
+  FlowSetup setup_;
+  MirrorParity parity_;
+  Array4 U0_, dUdt_;
+  mutable Array4 W_;
+  std::unique_ptr<FlowViscousSolver> viscous_;
+  FlowStepStats stats_;
+  std::function<ErrorNorms(const FlowScene&)> exact_error_;
+};
+
+extern template class FlowScene<false>;
+extern template class FlowScene<true>;
+
+}  // namespace gf

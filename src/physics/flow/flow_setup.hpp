@@ -1,0 +1,37 @@
+#pragma once
+// Everything a flow scene needs, as plain values (built from the case file by scenes/).
+#include <string>
+
+#include "kernels/closures.hpp"
+#include "kernels/reconstruct.hpp"
+#include "mesh/boundary.hpp"
+
+namespace gf {
+
+enum class ViscousStress : int { Symmetric = 0, Gradient = 1 };
+enum class WallSlip : int { NoSlip = 0, FreeSlip = 1 };
+
+struct FlowSetup {
+  Grid grid;
+  Boundaries bc;
+  // Plane walls: slip condition and tangential wall velocity [m/s] per side (lo/hi of x, y).
+  WallSlip wall_slip[2][2] = {{WallSlip::NoSlip, WallSlip::NoSlip}, {WallSlip::NoSlip, WallSlip::NoSlip}};
+  Real wall_velocity[2][2] = {{0, 0}, {0, 0}};
+  Material material{0.56, 0.1, 8e-4, 371, 2e-3, PackingModel{}};
+  Regularisation reg{1e-12};
+  Real gravity[2] = {0, -9.81};
+  Real cfl = 0.4;
+  Limiter limiter = Limiter::MC;
+  ViscousStress stress = ViscousStress::Symmetric;
+  bool viscous = true;        // implicit viscous stress and conduction
+  bool local_sources = true;  // viscous heating and collisional dissipation of T
+  Real Phi_vacuum = 1e-10;    // below: velocity and T are taken as 0, HLL replaces HLLC
+  Real Phi_mass_floor = 1e-6; // floor of Phi in the implicit solves' mass term
+  Real solver_rtol = 1e-8;  // far below 1e-7 is under the rounding of b - Ax at 1e8 contrasts
+  int solver_max_iterations = 400;
+  // Segregation (compiled in only when the scene asks for it).
+  bool segregation = false;
+  Real S0 = 1.5;
+};
+
+}  // namespace gf

@@ -1,0 +1,343 @@
+#include "physics/flow/flow_viscous.hpp"
+
+#include <string>
+
+#include "core/errors.hpp"
+#include "kernels/closures.hpp"
+#include "solvers/vector_ops.hpp"
+
+namespace gf {
+
+using namespace flow;
+
+namespace {
+
+// Weight of face (or node line) f in [0, n] of a direction: half on walls and outflow boundaries
+// (the dual cell of a boundary face is half a cell), the periodic wrap face counted once, at f = 0.
+KOKKOS_INLINE_FUNCTION Real boundary_weight(int f, int n, bool periodic) {
+  if (f < 0 || f > n) return 0;
+  if (periodic) return f == n ? Real(0) : Real(1);
+  return (f == 0 || f == n) ? Real(0.5) : Real(1);
+}
+
+// Gradient of the discrete viscous energy (see flow_viscous.hpp) at one cell, velocity in V(0..1).
+struct ViscousForce {
+  Array4 V;
+  Array3 eta;
+  Grid g;
+  bool symmetric;
+  bool periodic[2];
+
+  KOKKOS_INLINE_FUNCTION void operator()(int k, int j, int i, Real& fx, Real& fy) const {
+    const Real vol = g.dx * g.dy, idx = 1 / g.dx, idy = 1 / g.dy;
+    const Real normal_factor = symmetric ? Real(2) : Real(1);
+    fx = 0;
+    fy = 0;
+    for (int s = 0; s < 2; ++s) {
+      const Real sgn = s == 0 ? Real(1) : Real(-1);
+      // x-face between i+s-1 and i+s
+      {
+        const Real w = boundary_weight(i + s - g.ng, g.nx, periodic[0]);
+        if (w > 0) {
+          const int il = i + s - 1, ir = i + s;
+          const Real ef = Real(0.5) * (eta(k, j, il) + eta(k, j, ir));
+          const Real dux = (V(0, k, j, ir) - V(0, k, j, il)) * idx, duy = (V(1, k, j, ir) - V(1, k, j, il)) * idx;
+          fx += w * vol * normal_factor * ef * dux * sgn * idx;
+          if (!symmetric) fy += w * vol * ef * duy * sgn * idx;
+        }
+      }
+      // y-face between j+s-1 and j+s
+      {
+        const Real w = boundary_weight(j + s - g.ng, g.ny, periodic[1]);
+        if (w > 0) {
+          const int jl = j + s - 1, jr = j + s;
+          const Real ef = Real(0.5) * (eta(k, jl, i) + eta(k, jr, i));
+          const Real dux = (V(0, k, jr, i) - V(0, k, jl, i)) * idy, duy = (V(1, k, jr, i) - V(1, k, jl, i)) * idy;
+          fy += w * vol * normal_factor * ef * duy * sgn * idy;
+          if (!symmetric) fx += w * vol * ef * dux * sgn * idy;
+        }
+      }
+    }
+    if (!symmetric) return;
+    // Nodes at the four corners: node (ia, jb) is the lower-left corner of cell (ia, jb).
+    for (int b = 0; b < 2; ++b)
+      for (int a = 0; a < 2; ++a) {
+        const int ia = i + a, jb = j + b;
+        const Real w = boundary_weight(ia - g.ng, g.nx, periodic[0]) * boundary_weight(jb - g.ng, g.ny, periodic[1]);
+        if (!(w > 0)) continue;
+        const Real dyux = (V(0, k, jb, ia) + V(0, k, jb, ia - 1) - V(0, k, jb - 1, ia) - V(0, k, jb - 1, ia - 1)) *
+                          Real(0.5) * idy;
+        const Real dxuy = (V(1, k, jb, ia) + V(1, k, jb - 1, ia) - V(1, k, jb, ia - 1) - V(1, k, jb - 1, ia - 1)) *
+                          Real(0.5) * idx;
+        const Real en = Real(0.25) * (eta(k, jb, ia) + eta(k, jb, ia - 1) + eta(k, jb - 1, ia) + eta(k, jb - 1, ia - 1));
+        const Real tau = w * vol * en * (dyux + dxuy);
+        fx += tau * (b == 0 ? Real(1) : Real(-1)) * Real(0.5) * idy;
+        fy += tau * (a == 0 ? Real(1) : Real(-1)) * Real(0.5) * idx;
+      }
+  }
+};
+
+}  // namespace
+
+FlowViscousSolver::FlowViscousSolver(const FlowSetup& setup) : setup_(setup) {
+  const Grid& g = setup.grid;
+  if (g.nz > 1) throw InputError("the implicit viscous solver is 2D only (grid.nz = 1)");
+  eta_ = Array3("visc_eta", g.nk(), g.nj(), g.ni());
+  lambda_ = Array3("visc_lambda", g.nk(), g.nj(), g.ni());
+  mass_ = Array3("visc_mass", g.nk(), g.nj(), g.ni());
+  vel_ = Array4("visc_vel", 2, g.nk(), g.nj(), g.ni());
+  rhs_ = Array4("visc_rhs", 2, g.nk(), g.nj(), g.ni());
+  force_ = Array4("visc_force", 2, g.nk(), g.nj(), g.ni());
+  T_ = Array4("cond_T", 1, g.nk(), g.nj(), g.ni());
+  rhsT_ = Array4("cond_rhs", 1, g.nk(), g.nj(), g.ni());
+  const bool px = setup.bc.lo[0] == BoundaryKind::Periodic, py = setup.bc.lo[1] == BoundaryKind::Periodic;
+  for (auto& op : prec_op_) op = CellOperator::zeros(g, px, py);
+  cond_op_ = CellOperator::zeros(g, px, py);
+  ws_vel_.reserve(2, g.nk(), g.nj(), g.ni());
+  ws_T_.reserve(1, g.nk(), g.nj(), g.ni());
+  zx_ = Array3("visc_zx", g.nk(), g.nj(), g.ni());
+  zy_ = Array3("visc_zy", g.nk(), g.nj(), g.ni());
+  rx_ = Array3("visc_rx", g.nk(), g.nj(), g.ni());
+  ry_ = Array3("visc_ry", g.nk(), g.nj(), g.ni());
+  zero_ = Array4("visc_zero", 2, g.nk(), g.nj(), g.ni());
+  affine0_ = Array4("visc_affine0", 2, g.nk(), g.nj(), g.ni());
+}
+
+void FlowViscousSolver::fill_bc(const Array4& V, int c0, bool homogeneous) const {
+  const Grid g = setup_.grid;
+  for (int d = 0; d < 2; ++d) {
+    const int n = d == 0 ? g.nx : g.ny, lo = g.ng;
+    for (int side = 0; side < 2; ++side) {
+      const BoundaryKind kind = side == 0 ? setup_.bc.lo[d] : setup_.bc.hi[d];
+      const bool noslip = setup_.wall_slip[d][side] == WallSlip::NoSlip;
+      const Real uw = homogeneous ? Real(0) : setup_.wall_velocity[d][side];
+      const int g0 = side == 0 ? 0 : lo + n;
+      const bool low = side == 0;
+      const Box b = d == 0 ? Box{0, g.nk(), g.ng, g.ng + g.ny, g0, g0 + g.ng} : Box{0, g.nk(), g0, g0 + g.ng, 0, g.ni()};
+      par_for("visc_fill_bc", b, KOKKOS_LAMBDA(const int k, const int j, const int i) {
+        const int x = d == 0 ? i : j;
+        int src;
+        if (kind == BoundaryKind::Periodic) src = low ? x + n : x - n;
+        else if (kind == BoundaryKind::Wall) src = low ? 2 * lo - 1 - x : 2 * (lo + n) - 1 - x;
+        else src = low ? lo : lo + n - 1;
+        const int si = d == 0 ? src : i, sj = d == 0 ? j : src;
+        for (int c = 0; c < 2; ++c) {
+          const Real v = V(c0 + c, k, sj, si);
+          Real out = v;
+          if (kind == BoundaryKind::Wall) {
+            if (c == d) out = -v;                           // no flow through the wall
+            else out = noslip ? 2 * uw - v : v;             // tangential: wall velocity, or free slip
+          }
+          V(c0 + c, k, j, i) = out;
+        }
+      });
+    }
+  }
+}
+
+void FlowViscousSolver::fill_velocity_ghosts(const Array4& W) const { fill_bc(W, wUx, false); }
+
+void FlowViscousSolver::fold_ghosts(const Array4& F) const {
+  // Adjoint of fill_bc (homogeneous part), in reverse order: y rows first, then x columns.
+  const Grid g = setup_.grid;
+  for (int d = 1; d >= 0; --d) {
+    const int n = d == 0 ? g.nx : g.ny, lo = g.ng;
+    for (int side = 0; side < 2; ++side) {
+      const BoundaryKind kind = side == 0 ? setup_.bc.lo[d] : setup_.bc.hi[d];
+      const bool noslip = setup_.wall_slip[d][side] == WallSlip::NoSlip;
+      const bool low = side == 0;
+      // Only the first ghost layer carries forces (the stencil reaches one cell out).
+      const int x = low ? lo - 1 : lo + n;
+      const Box b = d == 0 ? Box{0, g.nk(), g.ng, g.ng + g.ny, x, x + 1} : Box{0, g.nk(), x, x + 1, 0, g.ni()};
+      par_for("visc_fold_ghosts", b, KOKKOS_LAMBDA(const int k, const int j, const int i) {
+        const int xx = d == 0 ? i : j;
+        int src;
+        if (kind == BoundaryKind::Periodic) src = low ? xx + n : xx - n;
+        else if (kind == BoundaryKind::Wall) src = low ? 2 * lo - 1 - xx : 2 * (lo + n) - 1 - xx;
+        else src = low ? lo : lo + n - 1;
+        const int si = d == 0 ? src : i, sj = d == 0 ? j : src;
+        for (int c = 0; c < 2; ++c) {
+          Real s = 1;
+          if (kind == BoundaryKind::Wall) s = (c == d || noslip) ? Real(-1) : Real(1);
+          F(c, k, sj, si) += s * F(c, k, j, i);
+          F(c, k, j, i) = 0;
+        }
+      });
+    }
+  }
+}
+
+void FlowViscousSolver::apply_momentum(const Array4& x, const Array4& y, bool homogeneous) const {
+  fill_bc(x, 0, homogeneous);
+  const Grid g = setup_.grid;
+  ViscousForce vf{x, eta_, g, setup_.stress == ViscousStress::Symmetric,
+                  {setup_.bc.lo[0] == BoundaryKind::Periodic, setup_.bc.lo[1] == BoundaryKind::Periodic}};
+  const Array4 F = force_;
+  Kokkos::deep_copy(F, 0.0);
+  // Interior plus the first ghost ring, whose forces the fold returns to the cells they mirror.
+  const Box ring{0, g.nk(), g.ng - 1, g.ng + g.ny + 1, g.ng - 1, g.ng + g.nx + 1};
+  par_for("visc_force", ring, KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    Real fx, fy;
+    vf(k, j, i, fx, fy);
+    F(0, k, j, i) = fx;
+    F(1, k, j, i) = fy;
+  });
+  fold_ghosts(F);
+  const Array3 m = mass_;
+  par_for("visc_apply", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    y(0, k, j, i) = m(k, j, i) * x(0, k, j, i) + F(0, k, j, i);
+    y(1, k, j, i) = m(k, j, i) * x(1, k, j, i) + F(1, k, j, i);
+  });
+}
+
+void FlowViscousSolver::set_coefficients(const Array4& W, Real dt) {
+  const Grid g = setup_.grid;
+  const Material mat = setup_.material;
+  const Regularisation reg = setup_.reg;
+  const Real floor = setup_.Phi_mass_floor, vol = g.dx * g.dy;
+  const Array3 eta = eta_, lam = lambda_, m = mass_;
+  par_for("visc_coefficients", g.all(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    const Real Phi = W(wPhi, k, j, i), T = W(wT, k, j, i);
+    const Real G = compress_G(Phi, phimax(W(wC, k, j, i), mat.packing));
+    const Real py = p_yield(Phi, G, mat);
+    eta(k, j, i) = viscosity(Phi, T, G, py, mat, reg);
+    lam(k, j, i) = conductivity(Phi, T, G, py, mat, reg);
+    m(k, j, i) = max2(Phi, floor) * vol / dt;
+  });
+  // Preconditioner blocks: scalar Laplacian-like operators, normal direction weighted 2 eta in the
+  // symmetric form; a no-slip (or, for the normal component, any) wall is a Dirichlet term in a.
+  const bool sym = setup_.stress == ViscousStress::Symmetric;
+  for (int c = 0; c < 2; ++c) {
+    CellOperator& op = prec_op_[c];
+    const Array3 a = op.a, wx = op.wx, wy = op.wy, aw = op.a_wall;
+    const Real fxn = (sym && c == 0) ? 2 : 1, fyn = (sym && c == 1) ? 2 : 1;
+    bool dir_lo[2], dir_hi[2];
+    for (int d = 0; d < 2; ++d) {
+      dir_lo[d] = setup_.bc.lo[d] == BoundaryKind::Wall && (c == d || setup_.wall_slip[d][0] == WallSlip::NoSlip);
+      dir_hi[d] = setup_.bc.hi[d] == BoundaryKind::Wall && (c == d || setup_.wall_slip[d][1] == WallSlip::NoSlip);
+    }
+    const bool dxl = dir_lo[0], dxh = dir_hi[0], dyl = dir_lo[1], dyh = dir_hi[1];
+    par_for("visc_prec_coefficients", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+      wx(k, j, i) = fxn * Real(0.5) * (eta(k, j, i - 1) + eta(k, j, i)) * g.dy / g.dx;
+      wy(k, j, i) = fyn * Real(0.5) * (eta(k, j - 1, i) + eta(k, j, i)) * g.dx / g.dy;
+      if (i == g.ng + g.nx - 1) wx(k, j, i + 1) = fxn * Real(0.5) * (eta(k, j, i) + eta(k, j, i + 1)) * g.dy / g.dx;
+      if (j == g.ng + g.ny - 1) wy(k, j + 1, i) = fyn * Real(0.5) * (eta(k, j, i) + eta(k, j + 1, i)) * g.dx / g.dy;
+      Real wall = 0;
+      if (i == g.ng && dxl) wall += 2 * fxn * eta(k, j, i) * g.dy / g.dx;
+      if (i == g.ng + g.nx - 1 && dxh) wall += 2 * fxn * eta(k, j, i) * g.dy / g.dx;
+      if (j == g.ng && dyl) wall += 2 * fyn * eta(k, j, i) * g.dx / g.dy;
+      if (j == g.ng + g.ny - 1 && dyh) wall += 2 * fyn * eta(k, j, i) * g.dx / g.dy;
+      a(k, j, i) = m(k, j, i) + wall;
+      if (aw.extent(0) > 0) aw(k, j, i) = wall;
+    });
+  }
+  // Conduction: adiabatic walls (no coupling across them), periodic through the operator's flags.
+  {
+    const Array3 a = cond_op_.a, wx = cond_op_.wx, wy = cond_op_.wy;
+    par_for("cond_coefficients", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+      wx(k, j, i) = Real(1.5) * Real(0.5) * (lam(k, j, i - 1) + lam(k, j, i)) * g.dy / g.dx;
+      wy(k, j, i) = Real(1.5) * Real(0.5) * (lam(k, j - 1, i) + lam(k, j, i)) * g.dx / g.dy;
+      a(k, j, i) = m(k, j, i);
+    });
+  }
+}
+
+FlowStepStats FlowViscousSolver::solve(const Array4& U, const Array4& W, Real dt) {
+  FlowStepStats st;
+  const Grid g = setup_.grid;
+  set_coefficients(W, dt);
+  const Box box = g.interior();
+  SolveControls ctl;
+  ctl.rtol = setup_.solver_rtol;
+  ctl.max_iterations = setup_.solver_max_iterations;
+
+  // Momentum: warm start from u*, rhs = m u*.
+  {
+    const Array4 x = vel_, b = rhs_;
+    const Array3 m = mass_;
+    par_for("visc_rhs", g.all(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+      x(0, k, j, i) = W(wUx, k, j, i);
+      x(1, k, j, i) = W(wUy, k, j, i);
+      b(0, k, j, i) = m(k, j, i) * W(wUx, k, j, i);
+      b(1, k, j, i) = m(k, j, i) * W(wUy, k, j, i);
+    });
+    // Inhomogeneous wall values move to the rhs: b <- b - (A_affine(0)) so that A_hom x = b.
+    const Array4 zero = zero_, a0 = affine0_;
+    Kokkos::deep_copy(zero, 0.0);
+    apply_momentum(zero, a0, false);
+    par_for("visc_rhs_walls", box, KOKKOS_LAMBDA(const int k, const int j, const int i) {
+      b(0, k, j, i) -= a0(0, k, j, i);
+      b(1, k, j, i) -= a0(1, k, j, i);
+    });
+    auto op = [&](const Array4& in, const Array4& out) { apply_momentum(in, out, true); };
+    bool prec_ready = false;
+    const Array3 rx = rx_, ry = ry_, zx = zx_, zy = zy_;
+    auto prec = [&](const Array4& r, const Array4& z) {
+      par_for("visc_prec_split", box, KOKKOS_LAMBDA(const int k, const int j, const int i) {
+        rx(k, j, i) = r(0, k, j, i);
+        ry(k, j, i) = r(1, k, j, i);
+      });
+      if (!prec_ready) {  // set up only when CG iterates: a state at rest needs no preconditioner
+        prec_mg_[0].setup(prec_op_[0]);
+        prec_mg_[1].setup(prec_op_[1]);
+        prec_ready = true;
+      }
+      prec_mg_[0].vcycle(rx, zx);
+      prec_mg_[1].vcycle(ry, zy);
+      par_for("visc_prec_join", box, KOKKOS_LAMBDA(const int k, const int j, const int i) {
+        z(0, k, j, i) = zx(k, j, i);
+        z(1, k, j, i) = zy(k, j, i);
+      });
+    };
+    const SolveStats s = pcg(box, op, prec, b, x, ws_vel_, ctl);
+    if (!s.converged)
+      throw NumericalError("viscous solve did not converge: relative residual " + std::to_string(s.rel_residual) +
+                           " after " + std::to_string(s.iterations) + " iterations");
+    st.viscous_iterations = s.iterations;
+    st.viscous_residual = s.rel_residual;
+    const Real vac = setup_.Phi_vacuum;
+    par_for("visc_update", box, KOKKOS_LAMBDA(const int k, const int j, const int i) {
+      const Real Phi = U(kPhi, k, j, i);
+      const bool filled = Phi > vac;
+      U(kMx, k, j, i) = filled ? Phi * x(0, k, j, i) : Real(0);
+      U(kMy, k, j, i) = filled ? Phi * x(1, k, j, i) : Real(0);
+    });
+  }
+  // Conduction.
+  {
+    const Array4 x = T_, b = rhsT_;
+    const Array3 m = mass_;
+    par_for("cond_rhs", box, KOKKOS_LAMBDA(const int k, const int j, const int i) {
+      x(0, k, j, i) = W(wT, k, j, i);
+      b(0, k, j, i) = m(k, j, i) * W(wT, k, j, i);
+    });
+    const CellOperator& cop = cond_op_;
+    auto op = [&](const Array4& in, const Array4& out) {
+      cop.apply(Kokkos::subview(in, 0, Kokkos::ALL, Kokkos::ALL, Kokkos::ALL),
+                Kokkos::subview(out, 0, Kokkos::ALL, Kokkos::ALL, Kokkos::ALL));
+    };
+    bool prec_ready = false;
+    auto prec = [&](const Array4& r, const Array4& z) {
+      if (!prec_ready) {
+        cond_mg_.setup(cond_op_);
+        prec_ready = true;
+      }
+      cond_mg_.vcycle(Kokkos::subview(r, 0, Kokkos::ALL, Kokkos::ALL, Kokkos::ALL),
+                      Kokkos::subview(z, 0, Kokkos::ALL, Kokkos::ALL, Kokkos::ALL));
+    };
+    const SolveStats s = pcg(box, op, prec, b, x, ws_T_, ctl);
+    if (!s.converged)
+      throw NumericalError("conduction solve did not converge: relative residual " + std::to_string(s.rel_residual) +
+                           " after " + std::to_string(s.iterations) + " iterations");
+    st.conduction_iterations = s.iterations;
+    st.conduction_residual = s.rel_residual;
+    const Real vac = setup_.Phi_vacuum;
+    par_for("cond_update", box, KOKKOS_LAMBDA(const int k, const int j, const int i) {
+      const Real Phi = U(kPhi, k, j, i);
+      U(kPT, k, j, i) = Phi > vac ? Phi * max2(x(0, k, j, i), Real(0)) : Real(0);
+    });
+  }
+  return st;
+}
+
+}  // namespace gf

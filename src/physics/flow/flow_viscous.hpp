@@ -1,0 +1,52 @@
+#pragma once
+// Implicit viscous stress and heat conduction (backward Euler, coefficients lagged over the step).
+//
+// Momentum: (Phi V/dt) u + dE/du = (Phi V/dt) u*, where E(u) is the discrete viscous energy
+//   symmetric: E = 1/2 sum_xfaces w V 2 eta (Dx ux)^2 + 1/2 sum_yfaces w V 2 eta (Dy uy)^2
+//                + 1/2 sum_nodes  w V eta (Dy ux + Dx uy)^2          (2 eta D:D)
+//   gradient:  E = 1/2 sum_faces  w V eta |D_n u|^2                   (eta grad u : grad u)
+// with compact normal differences at faces and 4-cell differences at nodes, ghosts given by the
+// boundary conditions, and w = 1/2 on wall faces/nodes (their dual cell is half a cell). The
+// operator is assembled matrix-free as the gradient of E, ghosts folded back by the adjoint of the
+// ghost fill, so it is symmetric positive definite by construction; rigid rotation costs nothing
+// in the symmetric form (no stress, no heating). PCG with one scalar multigrid V-cycle per
+// component (a Laplacian-like approximation of the blocks) as preconditioner, warm-started from u*.
+// Conduction: (Phi V/dt) T - 3/2 div(lambda grad T) = (Phi V/dt) T*, adiabatic walls.
+#include <memory>
+
+#include "physics/flow/flow_scene.hpp"
+#include "solvers/cell_operator.hpp"
+#include "solvers/multigrid.hpp"
+#include "solvers/pcg.hpp"
+
+namespace gf {
+
+class FlowViscousSolver {
+ public:
+  explicit FlowViscousSolver(const FlowSetup& setup);
+
+  // Boundary values of the velocity in W's ghost cells (components wUx, wUy): no-slip walls give the
+  // wall velocity at the wall (linear extrapolation), free-slip mirrors, periodic copies.
+  void fill_velocity_ghosts(const Array4& W) const;
+  // One implicit step of size dt on U; W must hold the primitives of U (ghosts filled).
+  FlowStepStats solve(const Array4& U, const Array4& W, Real dt);
+
+  // y = A x for a 2-component velocity x (interior; ghosts of x are overwritten), for tests.
+  void apply_momentum(const Array4& x, const Array4& y, bool homogeneous) const;
+  void set_coefficients(const Array4& W, Real dt);  // eta, lambda, mass terms from primitives
+
+ private:
+  void fill_bc(const Array4& V, int c0, bool homogeneous) const;
+  void fold_ghosts(const Array4& F) const;
+
+  FlowSetup setup_;
+  Array3 eta_, lambda_, mass_;
+  Array4 vel_, rhs_, force_, T_, rhsT_;
+  CellOperator prec_op_[2], cond_op_;
+  Multigrid prec_mg_[2], cond_mg_;
+  PcgWorkspace ws_vel_, ws_T_;
+  Array3 zx_, zy_, rx_, ry_;
+  Array4 zero_, affine0_;  // wall values of the momentum operator (A applied to 0)
+};
+
+}  // namespace gf

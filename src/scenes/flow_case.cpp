@@ -1,0 +1,281 @@
+// Flow scenes: the verification cases of MODEL.md section 5 on the flow solver. Each is a case.scene
+// name with its own initial state and exact solution; all share the flow keys declared here.
+#include <cmath>
+#include <string>
+
+#include "physics/flow/flow_scene.hpp"
+#include "scenes/scene_builders.hpp"
+#include "verify/exact_solutions.hpp"
+
+namespace gf {
+
+namespace {
+
+void declare_flow(config::Schema& s) {
+  s.real("material.Phi0", 0.56, "packing above which the yield pressure acts").above(0.0).below(1.0);
+  s.real("material.T0", 0.1, "yield pressure scale T0 [m^2/s^2]").positive();
+  s.real("material.eta0", 8e-4, "viscosity coefficient eta0 [m]").non_negative();
+  s.real("material.eps0", 371.0, "dissipation coefficient eps0 [1/m]").positive();
+  s.real("material.lambda0", 2e-3, "conductivity coefficient lambda0 [m]").non_negative();
+  s.choice("material.packing", "mixture", {"mixture", "constant"},
+           "maximum packing: the binary-mixture closure Phimax(c) of MODEL.md or a constant");
+  s.real("material.Phimax", 0.632, "constant maximum packing (packing = constant)").above(0.0).below(1.0);
+  s.real("material.Pm", 0.632, "Phimax of a pure phase (mixture closure)").above(0.0).below(1.0);
+  s.real("material.dP", 0.048, "excess packing at the peak (mixture closure)").non_negative();
+  s.real("material.cs", 0.3, "small-particle share at the peak (mixture closure)").above(0.0).below(1.0);
+  s.real_list("flow.gravity", {0.0, -9.81}, 2, "gravity vector [m/s^2]");
+  s.choice("flow.limiter", "mc", {"minmod", "vanleer", "mc"}, "slope limiter of the MUSCL reconstruction");
+  s.choice("flow.viscous_stress", "symmetric", {"symmetric", "gradient"},
+           "tau = eta (grad u + grad u^T) (objective, default) or the paper's literal eta grad u");
+  s.boolean("flow.viscous", true, "implicit viscous stress and heat conduction");
+  s.boolean("flow.local_sources", true, "viscous heating and collisional dissipation of T");
+  s.real("flow.T_floor", 1e-12, "floor of T in the yield transport coefficients (caps eta ~ eta0 p_y / sqrt(T_floor)) [m^2/s^2]").positive();
+  s.real("flow.Phi_vacuum", 1e-10, "below this Phi a cell is vacuum: u = T = 0, HLL replaces HLLC").positive().below(1e-3);
+  s.real("flow.Phi_mass_floor", 1e-6, "floor of Phi in the implicit solves' mass term").positive().below(0.1);
+  s.real("flow.solver_rtol", 1e-8, "relative residual of the implicit solves (CG)").positive().below(1.0);
+  s.integer("flow.solver_max_iterations", 400, "CG iteration limit of the implicit solves").min(1);
+  s.choice("boundary.x", "periodic", {"periodic", "wall"}, "x boundaries");
+  s.choice("boundary.y", "wall", {"periodic", "wall"}, "y boundaries");
+  s.choice("boundary.wall_slip", "no-slip", {"no-slip", "free-slip"}, "viscous condition on plane walls");
+  s.real("boundary.wall_velocity_ylo", 0.0, "tangential (x) velocity of the bottom wall [m/s]");
+  s.real("boundary.wall_velocity_yhi", 0.0, "tangential (x) velocity of the top wall [m/s]");
+  s.boolean("segregation.enabled", false, "solve the small-particle equation (31)/(32)");
+  s.real("segregation.S0", 1.5, "segregation strength S0 [s^2/m]").non_negative();
+  s.real("initial.Phi", 0.5, "initial volume fraction (uniform scenes; mean of the bed elsewhere)").min(0.0).below(1.0);
+  s.real("initial.T", 0.0, "initial granular temperature [m^2/s^2]").non_negative();
+  s.real("initial.c", 0.5, "initial small-particle share c = phi/Phi").min(0.0).max(1.0);
+  s.real_list("initial.velocity", {0.0, 0.0}, 2, "initial velocity [m/s]");
+  s.real("initial.bed_height", 0.5, "height of the bed / column as a fraction of the domain height").above(0.0).max(1.0);
+  s.real("initial.column_width", 1.0, "width of the released column as a fraction of the domain width").above(0.0).max(1.0);
+  s.choice("initial.state", "uniform", {"uniform", "equilibrium"},
+           "lithostatic: start from a uniform bed (settles) or from the discrete equilibrium (stays at rest)");
+  s.real("initial.amplitude", 1e-6, "relative amplitude of the acoustic wave").positive().below(0.1);
+}
+
+FlowSetup flow_setup_from(const config::Params& p) {
+  FlowSetup f;
+  f.grid = grid_from(p);
+  Material& m = f.material;
+  m.Phi0 = p.real("material.Phi0");
+  m.T0 = p.real("material.T0");
+  m.eta0 = p.real("material.eta0");
+  m.eps0 = p.real("material.eps0");
+  m.lambda0 = p.real("material.lambda0");
+  m.packing.constant = p.str("material.packing") == "constant";
+  m.packing.value = p.real("material.Phimax");
+  m.packing.Pm = p.real("material.Pm");
+  m.packing.dP = p.real("material.dP");
+  m.packing.cs = p.real("material.cs");
+  const Real pm_min = m.packing.constant ? m.packing.value : m.packing.Pm;
+  if (m.Phi0 >= pm_min) p.fail("material.Phi0", "must be below the maximum packing (" + std::to_string(pm_min) + ")");
+  if (!m.packing.constant && m.packing.Pm + m.packing.dP >= 1) p.fail("material.dP", "Pm + dP must stay below 1");
+  const auto& g = p.real_list("flow.gravity");
+  f.gravity[0] = g[0];
+  f.gravity[1] = g[1];
+  const std::string lim = p.str("flow.limiter");
+  f.limiter = lim == "minmod" ? Limiter::MinMod : (lim == "vanleer" ? Limiter::VanLeer : Limiter::MC);
+  f.stress = p.str("flow.viscous_stress") == "gradient" ? ViscousStress::Gradient : ViscousStress::Symmetric;
+  f.viscous = p.boolean("flow.viscous");
+  f.local_sources = p.boolean("flow.local_sources");
+  f.reg.T_floor = p.real("flow.T_floor");
+  f.Phi_vacuum = p.real("flow.Phi_vacuum");
+  f.Phi_mass_floor = p.real("flow.Phi_mass_floor");
+  f.solver_rtol = p.real("flow.solver_rtol");
+  f.solver_max_iterations = p.integer("flow.solver_max_iterations");
+  f.cfl = p.real("time.cfl");
+  const BoundaryKind bx = parse_boundary_kind(p.str("boundary.x")), by = parse_boundary_kind(p.str("boundary.y"));
+  f.bc.lo[0] = f.bc.hi[0] = bx;
+  f.bc.lo[1] = f.bc.hi[1] = by;
+  const WallSlip slip = p.str("boundary.wall_slip") == "free-slip" ? WallSlip::FreeSlip : WallSlip::NoSlip;
+  for (auto& d : f.wall_slip) d[0] = d[1] = slip;
+  f.wall_velocity[1][0] = p.real("boundary.wall_velocity_ylo");
+  f.wall_velocity[1][1] = p.real("boundary.wall_velocity_yhi");
+  f.segregation = p.boolean("segregation.enabled");
+  f.S0 = p.real("segregation.S0");
+  return f;
+}
+
+// Primitive initial state (Phi, ux, uy, T, c) filled by a per-cell rule on the interior.
+template <class Rule>
+Array4 primitives_from(const Grid& g, const Rule& rule) {
+  Array4 W("initial_primitives", 5, g.nk(), g.nj(), g.ni());
+  par_for("flow_initial_state", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    Real w[5];
+    rule(g.xc(i), g.yc(j), w);
+    for (int v = 0; v < 5; ++v) W(v, k, j, i) = w[v];
+  });
+  return W;
+}
+
+// The scene is compiled with or without segregation; the choice is made once, here.
+template <class Init>
+std::unique_ptr<Scene> build_flow(const config::Params& p, const Init& init) {
+  const FlowSetup f = flow_setup_from(p);
+  if (f.segregation) {
+    auto s = std::make_unique<FlowScene<true>>(f);
+    init(p, *s);
+    return s;
+  }
+  auto s = std::make_unique<FlowScene<false>>(f);
+  init(p, *s);
+  return s;
+}
+
+SceneDef flow_def(const std::string& name, const std::string& summary,
+                  std::function<std::unique_ptr<Scene>(const config::Params&)> build) {
+  SceneDef d;
+  d.name = name;
+  d.summary = summary;
+  d.declare = declare_flow;
+  d.build = std::move(build);
+  return d;
+}
+
+// L1 of (numerical - exact) over interior cells of primitive component v, relative to ref.
+template <class Scene_, class Exact>
+ErrorNorms primitive_error(const Scene_& s, int v, const Exact& exact, Real ref) {
+  s.update_primitives();
+  const Grid& g = s.state().grid;
+  const std::vector<double> num = interior_to_host(g, s.primitives(), v);
+  std::vector<double> ex(num.size());
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) ex[size_t(j) * g.nx + i] = exact(g.x0 + (i + 0.5) * g.dx, g.y0 + (j + 0.5) * g.dy);
+  ErrorNorms e = error_norms(num, ex);
+  e.l1 /= ref;
+  e.l2 /= ref;
+  e.linf /= ref;
+  return e;
+}
+
+// Homogeneous cooling (MODEL 5.1 / 5.2): uniform state at rest, no gravity.
+template <bool kYield>
+std::unique_ptr<Scene> build_cooling(const config::Params& p) {
+  return build_flow(p, [](const config::Params& pp, auto& s) {
+    const Real Phi = pp.real("initial.Phi"), T = pp.real("initial.T"), c = pp.real("initial.c");
+    const Material mat = s.setup().material;
+    if (kYield != (Phi > mat.Phi0))
+      pp.fail("initial.Phi", kYield ? "haff-yield needs Phi above material.Phi0" : "haff needs Phi at most material.Phi0");
+    if (!(T > 0)) pp.fail("initial.T", "homogeneous cooling needs T > 0");
+    s.set_primitives(primitives_from(s.state().grid, KOKKOS_LAMBDA(Real, Real, Real * w) {
+      w[0] = Phi; w[1] = 0; w[2] = 0; w[3] = T; w[4] = c;
+    }));
+    using S = std::decay_t<decltype(s)>;
+    s.set_exact_error([Phi, T, c, mat](const S& sc) {
+      const Real G = compress_G(Phi, phimax(sc.setup().segregation ? c : Real(0), mat.packing));
+      const Real t = sc.state().time;
+      const Real Te = kYield ? verify::yield_cooling_temperature(t, T, G, p_yield(Phi, G, mat), Phi, mat)
+                             : verify::haff_temperature(t, T, G, mat);
+      return primitive_error(sc, flow::wT, [Te](Real, Real) { return Te; }, T);
+    });
+  });
+}
+
+// Exact lithostatic column at rest (MODEL.md section 2) holding mass M per unit width on the
+// bottom wall: Phi(depth) from p(depth); the surface height h_s solves int_0^h_s Phi = M.
+struct LithostaticProfile {
+  Material mat;
+  Real Pm, gabs, h_s = 0;
+  Real Phi_at_depth(Real depth) const {
+    return depth <= 0 ? Real(0) : lithostatic_Phi(lithostatic_p_at_depth(depth, Pm, mat, gabs), Pm, mat);
+  }
+  Real mass_below_surface(Real h) const {  // int_0^h Phi(depth) d depth, Simpson on 400 panels
+    const int n = 400;
+    Real sum = 0;
+    for (int m = 0; m <= n; ++m) sum += (m == 0 || m == n ? 1 : (m % 2 ? 4 : 2)) * Phi_at_depth(h * m / n);
+    return sum * h / (3 * n);
+  }
+  LithostaticProfile(Material m, Real pm, Real g, Real M) : mat(m), Pm(pm), gabs(g) {
+    Real lo = 0, hi = M / m.Phi0;  // Phi >= Phi0 in the bed, so h_s <= M / Phi0
+    for (int it = 0; it < 100; ++it) {
+      const Real mid = Real(0.5) * (lo + hi);
+      (mass_below_surface(mid) < M ? lo : hi) = mid;
+    }
+    h_s = Real(0.5) * (lo + hi);
+  }
+  // Average of Phi over the cell [y0, y1] (Gauss-Legendre, 8 points; the surface is split out).
+  Real cell_average(Real y0, Real y1) const {
+    const Real a = y0, b = std::min(y1, h_s);
+    if (b <= a) return 0;
+    static const Real x[4] = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267, 0.9602898564975363};
+    static const Real w[4] = {0.3626837833783620, 0.3137066458778873, 0.2223810344533745, 0.1012285362903763};
+    Real sum = 0;
+    for (int q = 0; q < 4; ++q)
+      for (int sgn = -1; sgn <= 1; sgn += 2) {
+        const Real y = Real(0.5) * (a + b) + sgn * x[q] * Real(0.5) * (b - a);
+        sum += w[q] * Phi_at_depth(h_s - y);
+      }
+    return sum * Real(0.5) * (b - a) / (y1 - y0);
+  }
+};
+
+// Rows of the discrete equilibrium the well-balanced scheme keeps at rest: p_j - p_{j+1} =
+// |g| dy (Phi_j + Phi_{j+1}) / 2 with Phi = lithostatic_Phi(p), from p = 0 (Phi = Phi0) in the top row.
+std::vector<Real> discrete_lithostatic_rows(int top_row, Real dy, Real Pm, Real gabs, const Material& mat) {
+  std::vector<Real> Phi(top_row + 1), p(top_row + 1);
+  p[top_row] = 0;
+  Phi[top_row] = lithostatic_Phi(0, Pm, mat);
+  for (int j = top_row - 1; j >= 0; --j) {
+    Real pj = p[j + 1] + gabs * dy * Phi[j + 1];
+    for (int it = 0; it < 200; ++it) {  // contraction: |dPhi/dp| |g| dy / 2 << 1
+      const Real next = p[j + 1] + gabs * dy * Real(0.5) * (Phi[j + 1] + lithostatic_Phi(pj, Pm, mat));
+      if (next == pj) break;
+      pj = next;
+    }
+    p[j] = pj;
+    Phi[j] = lithostatic_Phi(pj, Pm, mat);
+  }
+  return Phi;
+}
+
+std::unique_ptr<Scene> build_lithostatic(const config::Params& p) {
+  return build_flow(p, [](const config::Params& pp, auto& s) {
+    const FlowSetup& f = s.setup();
+    const Grid g = s.state().grid;
+    if (f.gravity[0] != 0 || !(f.gravity[1] < 0)) pp.fail("flow.gravity", "the lithostatic column needs gravity along -y");
+    if (f.bc.lo[1] != BoundaryKind::Wall) pp.fail("boundary.y", "the lithostatic column needs a bottom wall");
+    const Real c = pp.real("initial.c");
+    const Material mat = f.material;
+    const Real Pm = phimax(f.segregation ? c : Real(0), mat.packing);
+    const Real gabs = -f.gravity[1];
+    const int top = std::max(0, int(std::lround(pp.real("initial.bed_height") * g.ny)) - 1);
+    const Real H = (top + 1) * g.dy;
+    Kokkos::View<Real*, HostSpace> rows_h("lithostatic_rows", g.ny);
+    if (pp.str("initial.state") == "equilibrium") {
+      const auto rows = discrete_lithostatic_rows(top, g.dy, Pm, gabs, mat);
+      for (int j = 0; j <= top; ++j) rows_h(j) = rows[j];
+    } else {
+      const Real Phi = pp.real("initial.Phi");
+      if (!(Phi > 0) || Phi >= Pm) pp.fail("initial.Phi", "the uniform bed needs 0 < Phi < Phimax");
+      for (int j = 0; j <= top; ++j) rows_h(j) = Phi;
+    }
+    auto rows = Kokkos::create_mirror_view_and_copy(MemSpace(), rows_h);
+    const Real T = pp.real("initial.T"), y0 = g.y0, dy = g.dy;
+    s.set_primitives(primitives_from(g, KOKKOS_LAMBDA(Real, Real y, Real * w) {
+      const int j = int((y - y0) / dy);
+      w[0] = rows(j); w[1] = 0; w[2] = 0; w[3] = w[0] > 0 ? T : Real(0); w[4] = c;
+    }));
+    Real M = 0;
+    for (int j = 0; j < g.ny; ++j) M += rows_h(j) * dy;
+    (void)H;
+    const LithostaticProfile exact(mat, Pm, gabs, M);
+    using S = std::decay_t<decltype(s)>;
+    s.set_exact_error([exact, y0, dy](const S& sc) {
+      return primitive_error(sc, flow::wPhi, [&](Real, Real y) {
+        const Real yl = y - Real(0.5) * dy;
+        return exact.cell_average(yl - y0, yl - y0 + dy);
+      }, exact.mat.Phi0);
+    });
+  });
+}
+
+}  // namespace
+
+std::vector<SceneDef> flow_scene_defs() {
+  return {
+      flow_def("haff", "homogeneous cooling without yield (MODEL 5.1): T(t) exact", build_cooling<false>),
+      flow_def("haff-yield", "homogeneous cooling with yield (MODEL 5.2): finite-time extinction", build_cooling<true>),
+      flow_def("lithostatic", "a bed settling under gravity to the lithostatic profile (MODEL 5.3)", build_lithostatic),
+  };
+}
+
+}  // namespace gf

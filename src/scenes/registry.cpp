@@ -10,6 +10,9 @@ namespace gf {
 const std::vector<SceneDef>& scene_registry() {
   static const std::vector<SceneDef> defs = {
       advection_scene_def(),
+      segregation_column_scene_def(),
+      segregation_diffusive_scene_def(),
+      segregation_tilted_scene_def(),
   };
   return defs;
 }

@@ -4,4 +4,7 @@
 
 namespace gf {
 SceneDef advection_scene_def();
+SceneDef segregation_column_scene_def();
+SceneDef segregation_diffusive_scene_def();
+SceneDef segregation_tilted_scene_def();
 }  // namespace gf

@@ -23,10 +23,10 @@ constexpr Real kS0 = 1.5, kG = 9.81, kT = 4.6182e-3;
 
 Real column_q() { return gf::verify::segregation_speed(kS0, kT, kG); }
 
-// Column of height 1 along y, two periodic columns across, walls at the bottom and top.
-gf::SegregationSetup column_setup(int ny, Real c0) {
+// Column of height 1 along y, nx periodic columns across, walls at the bottom and top.
+gf::SegregationSetup column_setup(int ny, Real c0, int nx = 2) {
   gf::SegregationSetup s;
-  s.grid.nx = 2;
+  s.grid.nx = nx;
   s.grid.ny = ny;
   s.grid.dx = s.grid.dy = 1.0 / ny;
   s.bc.lo[1] = s.bc.hi[1] = gf::BoundaryKind::Wall;
@@ -144,11 +144,12 @@ TEST(SegregationColumn, VerifyCaseConvergesAtFirstOrderOverFourLevels) {
 
 TEST(SegregationColumn, ClosedColumnConservesSmallParticleMass) {
   for (Real D : {0.0, 0.05}) {
-    gf::SegregationSetup s = column_setup(64, 0.3);
+    // 32 columns across: square, so the multigrid of the remixing solve coarsens fully.
+    gf::SegregationSetup s = column_setup(32, 0.3, 32);
     s.diffusivity = D;
     gf::SegregationScene scene(s);
     const Real m0 = scene.diagnostics().total_small;
-    EXPECT_NEAR(m0, 0.3 * 0.6 * 2.0 / 64, 1e-15);  // c0 Phi times the two columns' area
+    EXPECT_NEAR(m0, 0.3 * 0.6, 1e-14);  // c0 Phi times the area
     run_to(scene, 1.5);
     const Real m1 = scene.diagnostics().total_small;
     std::printf("closed column D=%.2f: small mass relative change %.2e\n", D, std::fabs(m1 - m0) / m0);

@@ -9,7 +9,8 @@ namespace gf {
 
 const std::vector<SceneDef>& scene_registry() {
   static const std::vector<SceneDef> defs = [] {
-    std::vector<SceneDef> d = {advection_scene_def()};
+    std::vector<SceneDef> d = {advection_scene_def(), segregation_column_scene_def(),
+                               segregation_diffusive_scene_def(), segregation_tilted_scene_def()};
     for (auto& f : flow_scene_defs()) d.push_back(std::move(f));
     return d;
   }();

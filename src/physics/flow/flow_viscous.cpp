@@ -1,5 +1,6 @@
 #include "physics/flow/flow_viscous.hpp"
 
+#include <cmath>
 #include <string>
 
 #include "core/errors.hpp"
@@ -247,6 +248,8 @@ FlowStepStats FlowViscousSolver::solve(const Array4& U, const Array4& W, Real dt
   const Grid g = setup_.grid;
   set_coefficients(W, dt);
   const Box box = g.interior();
+  const Array3 mm = mass_;
+  const Real mass_norm = std::sqrt(sum_over("visc_mass_norm", box, KOKKOS_LAMBDA(int k, int j, int i) { return mm(k, j, i) * mm(k, j, i); }));
   SolveControls ctl;
   ctl.rtol = setup_.solver_rtol;
   ctl.max_iterations = setup_.solver_max_iterations;
@@ -289,7 +292,10 @@ FlowStepStats FlowViscousSolver::solve(const Array4& U, const Array4& W, Real dt
         z(1, k, j, i) = zy(k, j, i);
       });
     };
-    const SolveStats s = pcg(box, op, prec, b, x, ws_vel_, ctl);
+    // Velocities below 1e-15 m/s are not resolved: a bed at rest to round-off needs no iterations.
+    SolveControls vctl = ctl;
+    vctl.atol = 1e-15 * mass_norm;
+    const SolveStats s = pcg(box, op, prec, b, x, ws_vel_, vctl);
     if (!s.converged)
       throw NumericalError("viscous solve did not converge: relative residual " + std::to_string(s.rel_residual) +
                            " after " + std::to_string(s.iterations) + " iterations");
@@ -325,7 +331,9 @@ FlowStepStats FlowViscousSolver::solve(const Array4& U, const Array4& W, Real dt
       cond_mg_.vcycle(Kokkos::subview(r, 0, Kokkos::ALL, Kokkos::ALL, Kokkos::ALL),
                       Kokkos::subview(z, 0, Kokkos::ALL, Kokkos::ALL, Kokkos::ALL));
     };
-    const SolveStats s = pcg(box, op, prec, b, x, ws_T_, ctl);
+    SolveControls tctl = ctl;
+    tctl.atol = 1e-20 * mass_norm;  // temperatures below 1e-20 m^2/s^2 are not resolved
+    const SolveStats s = pcg(box, op, prec, b, x, ws_T_, tctl);
     if (!s.converged)
       throw NumericalError("conduction solve did not converge: relative residual " + std::to_string(s.rel_residual) +
                            " after " + std::to_string(s.iterations) + " iterations");

@@ -268,12 +268,81 @@ std::unique_ptr<Scene> build_lithostatic(const config::Params& p) {
   });
 }
 
+// Simple shear between the y walls (MODEL 5.4): uniform Phi, linear velocity, no gravity. Steady
+// state: uniform T = 3 eta0 gamma^2 / (2 eps0) and shear stress / pressure = sqrt(2 eta0 eps0 / 3).
+std::unique_ptr<Scene> build_shear(const config::Params& p) {
+  return build_flow(p, [](const config::Params& pp, auto& s) {
+    const FlowSetup& f = s.setup();
+    const Grid g = s.state().grid;
+    if (f.bc.lo[1] != BoundaryKind::Wall) pp.fail("boundary.y", "simple shear needs walls in y");
+    if (f.gravity[0] != 0 || f.gravity[1] != 0) pp.fail("flow.gravity", "simple shear runs without gravity");
+    const Real Phi = pp.real("initial.Phi"), T = pp.real("initial.T"), c = pp.real("initial.c");
+    const Real ulo = f.wall_velocity[1][0], uhi = f.wall_velocity[1][1], y0 = g.y0, H = g.ny * g.dy;
+    if (ulo == uhi) pp.fail("boundary.wall_velocity_yhi", "simple shear needs different wall velocities");
+    s.set_primitives(primitives_from(g, KOKKOS_LAMBDA(Real, Real y, Real * w) {
+      w[0] = Phi; w[1] = ulo + (uhi - ulo) * (y - y0) / H; w[2] = 0; w[3] = T; w[4] = c;
+    }));
+    const Real Te = verify::simple_shear_temperature((uhi - ulo) / H, f.material);
+    using S = std::decay_t<decltype(s)>;
+    s.set_exact_error([Te](const S& sc) { return primitive_error(sc, flow::wT, [Te](Real, Real) { return Te; }, Te); });
+  });
+}
+
+// A column released into vacuum in a closed box (robustness: vacuum, free surfaces, walls).
+std::unique_ptr<Scene> build_dam_break(const config::Params& p) {
+  return build_flow(p, [](const config::Params& pp, auto& s) {
+    const Grid g = s.state().grid;
+    const Real Phi = pp.real("initial.Phi"), T = pp.real("initial.T"), c = pp.real("initial.c");
+    if (Phi >= phimax(c, s.setup().material.packing)) pp.fail("initial.Phi", "must be below Phimax(c)");
+    const Real xw = g.x0 + pp.real("initial.column_width") * g.nx * g.dx;
+    const Real yh = g.y0 + pp.real("initial.bed_height") * g.ny * g.dy;
+    s.set_primitives(primitives_from(g, KOKKOS_LAMBDA(Real x, Real y, Real * w) {
+      const bool in = x < xw && y < yh;
+      w[0] = in ? Phi : Real(0); w[1] = 0; w[2] = 0; w[3] = in ? T : Real(0); w[4] = c;
+    }));
+  });
+}
+
+// A right-going linear acoustic wave in the kinetic regime (smooth: the formal order). Uniform T stays
+// uniform (it is only advected), so the wave runs at c_s = G sqrt(T) with the cell averages of
+// Phi = Phi_a (1 + a cos(k (x - c_s t))), u = c_s a cos(k (x - c_s t)) as exact solution.
+std::unique_ptr<Scene> build_acoustic(const config::Params& p) {
+  return build_flow(p, [](const config::Params& pp, auto& s) {
+    const FlowSetup& f = s.setup();
+    const Grid g = s.state().grid;
+    const Real Pa = pp.real("initial.Phi"), T = pp.real("initial.T"), a = pp.real("initial.amplitude");
+    if (Pa >= f.material.Phi0) pp.fail("initial.Phi", "the acoustic wave runs in the kinetic regime: Phi < Phi0");
+    if (!(T > 0)) pp.fail("initial.T", "the acoustic wave needs T > 0");
+    if (f.viscous || f.local_sources) pp.fail("flow.viscous", "the acoustic wave is inviscid: set flow.viscous = false and flow.local_sources = false");
+    if (f.bc.lo[0] != BoundaryKind::Periodic) pp.fail("boundary.x", "the acoustic wave needs periodic x");
+    const Real cs = kmath::sqrt(sound_speed2(Pa, T, 0, f.material));
+    const Real L = g.nx * g.dx, k = 2 * 3.14159265358979323846 / L, x0 = g.x0, dx = g.dx;
+    // Cell averages of cos(k (x - shift)) over [xl, xl + dx].
+    auto avg_cos = [k, dx](Real xl, Real shift) {
+      return (kmath::sin(k * (xl + dx - shift)) - kmath::sin(k * (xl - shift))) / (k * dx);
+    };
+    s.set_primitives(primitives_from(g, KOKKOS_LAMBDA(Real x, Real, Real * w) {
+      const Real cw = avg_cos(x - Real(0.5) * dx, x0);
+      w[0] = Pa * (1 + a * cw); w[1] = cs * a * cw; w[2] = 0; w[3] = T; w[4] = 0;
+    }));
+    using S = std::decay_t<decltype(s)>;
+    s.set_exact_error([=](const S& sc) {
+      const Real shift = x0 + cs * sc.state().time;
+      return primitive_error(sc, flow::wPhi, [&](Real x, Real) { return Pa * (1 + a * avg_cos(x - Real(0.5) * dx, shift)); },
+                             Pa * a);
+    });
+  });
+}
+
 }  // namespace
 
 std::vector<SceneDef> flow_scene_defs() {
   return {
       flow_def("haff", "homogeneous cooling without yield (MODEL 5.1): T(t) exact", build_cooling<false>),
       flow_def("haff-yield", "homogeneous cooling with yield (MODEL 5.2): finite-time extinction", build_cooling<true>),
+      flow_def("shear", "simple shear between moving walls (MODEL 5.4): uniform T and Coulomb stress ratio", build_shear),
+      flow_def("dam-break", "a column released into vacuum in a closed box (robustness, conservation)", build_dam_break),
+      flow_def("acoustic", "a linear acoustic wave in the kinetic regime (smooth: formal order)", build_acoustic),
       flow_def("lithostatic", "a bed settling under gravity to the lithostatic profile (MODEL 5.3)", build_lithostatic),
   };
 }

@@ -69,7 +69,10 @@ Real FlowScene<kSeg>::stable_dt() const {
   par_reduce("flow_stable_dt", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i, Real& r) {
     const Real cs = safe_sqrt(sound_speed2(W(wPhi, k, j, i), W(wT, k, j, i), W(wC, k, j, i), mat));
     const Real q = S0 * safe_sqrt(W(wT, k, j, i)) * gabs;  // fastest segregation wave
-    const Real ri = (kmath::fabs(W(wUx, k, j, i)) + cs + q) / g.dx + (kmath::fabs(W(wUy, k, j, i)) + cs + q) / g.dy;
+    // A direction with a single cell has no flux differences (its ghosts copy it): no limit from it.
+    const Real rx = g.nx > 1 ? (kmath::fabs(W(wUx, k, j, i)) + cs + q) / g.dx : Real(0);
+    const Real ry = g.ny > 1 ? (kmath::fabs(W(wUy, k, j, i)) + cs + q) / g.dy : Real(0);
+    const Real ri = rx + ry;
     r = max2(r, ri);
   }, Kokkos::Max<Real>(rate));
   return rate > 0 ? setup_.cfl / rate : Real(1e30);

@@ -1,0 +1,265 @@
+// The flow model on its verification scenes (MODEL.md section 5): well-balanced rest, exact cooling
+// laws, simple shear, and a dam break into vacuum for bounds and conservation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "physics/flow/flow_scene.hpp"
+#include "physics/flow/flow_viscous.hpp"
+#include "physics/flow/velocity_gradient.hpp"
+#include "physics/run_loop.hpp"
+#include "scenes/registry.hpp"
+#include "verify/exact_solutions.hpp"
+
+namespace {
+
+using gf::Real;
+
+std::unique_ptr<gf::Scene> build(const std::string& name, std::vector<std::string> sets) {
+  sets.push_back("output.enabled=false");
+  const gf::LoadedCase lc = gf::load_case(std::string(GRANFLOW_SOURCE_DIR) + "/cases/" + name + ".toml", sets);
+  return lc.scene->build(lc.params);
+}
+
+gf::FlowScene<false>& flow(gf::Scene& s) { return dynamic_cast<gf::FlowScene<false>&>(s); }
+
+void run_to(gf::Scene& s, double t_end, long long max_steps = -1) {
+  gf::RunControl c;
+  c.t_end = t_end;
+  c.max_steps = max_steps;
+  c.write_output = false;
+  c.progress = false;
+  gf::run_scene(s, c);
+}
+
+}  // namespace
+
+TEST(FlowLithostatic, DiscreteEquilibriumStaysAtRestFor10000Steps) {
+  auto s = build("lithostatic", {"initial.state=equilibrium", "grid.ny=32"});
+  const auto d0 = s->diagnostics();
+  run_to(*s, 1e3, 10000);
+  EXPECT_EQ(s->state().step, 10000);
+  EXPECT_LT(flow(*s).max_speed(), 1e-10);
+  EXPECT_LT(s->diagnostics().max_T, 1e-20);
+  EXPECT_NEAR(s->diagnostics().total_mass, d0.total_mass, 1e-12 * d0.total_mass);
+}
+
+TEST(FlowLithostatic, UniformBedSettlesToTheLithostaticProfile) {
+  auto s = build("lithostatic", {"grid.ny=16", "time.t_end=0.2"});
+  const auto e0 = s->error_vs_exact();
+  const auto d0 = s->diagnostics();
+  run_to(*s, 0.2);
+  const auto e1 = s->error_vs_exact();
+  ASSERT_TRUE(e0 && e1);
+  std::printf("lithostatic 4x16: L1 error of Phi/Phi0 %.3e at start, %.3e at t = 0.2 s\n", e0->l1, e1->l1);
+  EXPECT_LT(e1->l1, 0.25 * e0->l1);
+  EXPECT_LT(e1->l1, 5e-3);
+  EXPECT_NEAR(s->diagnostics().total_mass, d0.total_mass, 1e-12 * d0.total_mass);
+  EXPECT_LT(s->diagnostics().kinetic_energy, 1e-6 * d0.total_mass);
+}
+
+TEST(FlowCooling, HaffCoolingFollowsTheExactLaw) {
+  auto s = build("haff", {});
+  for (double t : {0.02, 0.05, 0.1}) {
+    run_to(*s, t);
+    const auto e = s->error_vs_exact();
+    ASSERT_TRUE(e);
+    EXPECT_LT(e->linf, 1e-12) << "at t = " << t;
+  }
+}
+
+TEST(FlowCooling, YieldCoolingReachesZeroInFiniteTime) {
+  auto s = build("haff-yield", {});
+  auto& f = flow(*s);
+  const gf::Material m = f.setup().material;
+  const Real Phi = 0.6, G = gf::compress_G(Phi, gf::phimax(0, m.packing));
+  const Real t_star = gf::verify::yield_extinction_time(0.01, G, gf::p_yield(Phi, G, m), Phi, m);
+  run_to(*s, 0.5 * t_star);
+  EXPECT_LT(s->error_vs_exact()->linf, 1e-12);
+  EXPECT_GT(s->diagnostics().max_T, 0.0);
+  run_to(*s, 1.5 * t_star);
+  EXPECT_EQ(s->diagnostics().max_T, 0.0);  // exactly zero, not a decaying tail
+}
+
+namespace {
+// Mean shear stress / pressure over interior cells from the primitives, with du_x/dy centred.
+double stress_ratio(gf::FlowScene<false>& f) {
+  f.update_primitives();
+  const auto& g = f.state().grid;
+  auto W = Kokkos::create_mirror_view_and_copy(gf::HostSpace(), f.primitives());
+  const gf::Material m = f.setup().material;
+  double sum = 0;
+  int n = 0;
+  for (int j = g.ng + 1; j < g.ng + g.ny - 1; ++j) {
+    const int i = g.ng;
+    const Real Phi = W(gf::flow::wPhi, 0, j, i), T = W(gf::flow::wT, 0, j, i);
+    const Real G = gf::compress_G(Phi, gf::phimax(0, m.packing));
+    const Real eta = gf::viscosity(Phi, T, G, gf::p_yield(Phi, G, m), m, f.setup().reg);
+    const Real dudy = (W(gf::flow::wUx, 0, j + 1, i) - W(gf::flow::wUx, 0, j - 1, i)) / (2 * g.dy);
+    sum += eta * dudy / W(gf::flow::wP, 0, j, i);
+    ++n;
+  }
+  return sum / n;
+}
+}  // namespace
+
+TEST(FlowShear, UniformTemperatureAndCoulombStressRatioInBothStressForms) {
+  std::vector<double> T_final[2];
+  int form = 0;
+  for (const char* stress : {"flow.viscous_stress=symmetric", "flow.viscous_stress=gradient"}) {
+    auto s = build("shear", {stress});
+    run_to(*s, 0.05);
+    auto& f = flow(*s);
+    const auto e = s->error_vs_exact();
+    EXPECT_LT(e->linf, 1e-6) << stress;
+    const double ratio = stress_ratio(f), expected = gf::verify::simple_shear_stress_ratio(f.setup().material);
+    EXPECT_NEAR(ratio, expected, 1e-3 * expected) << stress;
+    T_final[form++] = gf::interior_to_host(f.state().grid, f.primitives(), gf::flow::wT);
+  }
+  for (size_t n = 0; n < T_final[0].size(); ++n) EXPECT_NEAR(T_final[0][n], T_final[1][n], 1e-9 * T_final[0][n]);
+}
+
+TEST(FlowShear, StartingFromRestTheWallsDragTheLayerToTheLinearProfile) {
+  auto s = build("shear", {"initial.T=1e-3", "time.t_end=0.2"});
+  auto& f = flow(*s);
+  // Overwrite the linear start with a layer at rest: the walls must set it moving.
+  gf::Array4 W("rest", 5, f.state().grid.nk(), f.state().grid.nj(), f.state().grid.ni());
+  Kokkos::deep_copy(W, 0.0);
+  auto sub = Kokkos::subview(W, 0, Kokkos::ALL, Kokkos::ALL, Kokkos::ALL);
+  Kokkos::deep_copy(sub, 0.6);
+  auto subT = Kokkos::subview(W, 3, Kokkos::ALL, Kokkos::ALL, Kokkos::ALL);
+  Kokkos::deep_copy(subT, 1e-3);
+  f.set_primitives(W);
+  run_to(*s, 0.2);
+  EXPECT_LT(s->error_vs_exact()->linf, 1e-3);
+}
+
+TEST(FlowHeating, RigidRotationHeatsOnlyTheGradientForm) {
+  const Real Omega = 3, gamma = 2;
+  const gf::flow::VelocityGradient rot{0, -Omega, Omega, 0}, shear{0, gamma, 0, 0};
+  EXPECT_EQ(gf::flow::shear_rate2_symmetric(rot), 0.0);
+  EXPECT_DOUBLE_EQ(gf::flow::shear_rate2_gradient(rot), 2 * Omega * Omega);
+  EXPECT_DOUBLE_EQ(gf::flow::shear_rate2_symmetric(shear), gamma * gamma);
+  EXPECT_DOUBLE_EQ(gf::flow::shear_rate2_gradient(shear), gamma * gamma);
+}
+
+TEST(FlowViscous, OperatorIsSymmetricPositiveDefiniteWithWallsAndPeriodicity) {
+  for (const char* slip : {"boundary.wall_slip=no-slip", "boundary.wall_slip=free-slip"})
+    for (const char* bx : {"boundary.x=periodic", "boundary.x=wall"})
+      for (const char* stress : {"flow.viscous_stress=symmetric", "flow.viscous_stress=gradient"}) {
+        auto s = build("shear", {slip, bx, stress, "grid.nx=8", "grid.ny=8"});
+        auto& f = flow(*s);
+        gf::FlowViscousSolver v(f.setup());
+        f.update_primitives();
+        v.set_coefficients(f.primitives(), 1e-4);
+        const auto& g = f.state().grid;
+        std::mt19937 rng(7);
+        std::uniform_real_distribution<double> U(-1, 1);
+        auto random_field = [&](const char* name) {
+          gf::Array4 a(std::string(name), 2, g.nk(), g.nj(), g.ni());
+          auto h = Kokkos::create_mirror_view(a);
+          for (size_t n = 0; n < h.size(); ++n) h.data()[n] = U(rng);
+          Kokkos::deep_copy(a, h);
+          return a;
+        };
+        gf::Array4 x = random_field("x"), y = random_field("y"), Ax("Ax", 2, g.nk(), g.nj(), g.ni()),
+                   Ay("Ay", 2, g.nk(), g.nj(), g.ni());
+        v.apply_momentum(x, Ax, true);
+        v.apply_momentum(y, Ay, true);
+        const gf::Box b = g.interior();
+        auto dot = [&](const gf::Array4& p, const gf::Array4& q) {
+          return gf::sum_over("dot", b, KOKKOS_LAMBDA(int k, int j, int i) {
+            return p(0, k, j, i) * q(0, k, j, i) + p(1, k, j, i) * q(1, k, j, i);
+          });
+        };
+        const double xAy = dot(x, Ay), yAx = dot(y, Ax), xAx = dot(x, Ax);
+        EXPECT_NEAR(xAy, yAx, 1e-12 * (std::abs(xAy) + std::abs(xAx))) << slip << " " << bx << " " << stress;
+        EXPECT_GT(xAx, 0.0);
+      }
+}
+
+TEST(FlowDamBreak, ColumnIntoVacuumStaysBoundedAndConservesMass) {
+  auto s = build("dam-break", {"grid.nx=32", "grid.ny=16"});
+  auto& f = flow(*s);
+  const double m0 = s->diagnostics().total_mass;
+  const gf::Material mat = f.setup().material;
+  for (int step = 0; step < 300; ++step) {
+    s->advance(s->stable_dt());
+    f.update_primitives();
+    const gf::Array4 W = f.primitives();
+    int bad = 0;
+    gf::par_reduce("scan_bounds", f.state().grid.interior(), KOKKOS_LAMBDA(int k, int j, int i, int& n) {
+      const Real Phi = W(gf::flow::wPhi, k, j, i), T = W(gf::flow::wT, k, j, i);
+      if (!(Phi >= 0) || !(Phi < gf::phimax(W(gf::flow::wC, k, j, i), mat.packing)) || !(T >= 0)) ++n;
+    }, Kokkos::Sum<int>(bad));
+    ASSERT_EQ(bad, 0) << "step " << step;
+  }
+  EXPECT_NEAR(s->diagnostics().total_mass, m0, 1e-12 * m0);
+  EXPECT_GT(s->diagnostics().kinetic_energy, 0.0);  // it did collapse
+}
+
+TEST(FlowAcoustic, SmoothWaveConvergesAtSecondOrder) {
+  double e[3];
+  const int n[3] = {128, 256, 512};
+  for (int l = 0; l < 3; ++l) {
+    auto s = build("acoustic", {"grid.nx=" + std::to_string(n[l])});
+    run_to(*s, 0.5262);
+    e[l] = s->error_vs_exact()->l1;
+  }
+  for (int l = 1; l < 3; ++l) {
+    const double order = std::log2(e[l - 1] / e[l]);
+    std::printf("acoustic N=%d L1=%.3e order=%.3f\n", n[l], e[l], order);
+    EXPECT_GT(order, 1.8);
+  }
+}
+
+// Regularisations are parameters; a converged result must not hang on their values: changing a
+// floor moves the solution by far less than halving the grid does.
+TEST(FlowFloors, DamBreakDependsOnVacuumThresholdAndMassFloorFarLessThanOnTheGrid) {
+  auto run = [](std::vector<std::string> sets) {
+    auto s = build("dam-break", sets);
+    run_to(*s, 0.05);
+    return gf::interior_to_host(s->state().grid, s->state().U, gf::flow::kPhi);
+  };
+  const std::vector<double> base = run({});
+  // The same run on the grid refined twice, averaged back onto the base grid (nx = 32, ny = 16).
+  const std::vector<double> fine = run({"grid.nx=64", "grid.ny=32"});
+  std::vector<double> fine_on_base(base.size());
+  for (int j = 0; j < 16; ++j)
+    for (int i = 0; i < 32; ++i)
+      fine_on_base[j * 32 + i] = 0.25 * (fine[(2 * j) * 64 + 2 * i] + fine[(2 * j) * 64 + 2 * i + 1] +
+                                         fine[(2 * j + 1) * 64 + 2 * i] + fine[(2 * j + 1) * 64 + 2 * i + 1]);
+  auto rel_l1 = [&](const std::vector<double>& a) {
+    double diff = 0, norm = 0;
+    for (size_t n = 0; n < base.size(); ++n) {
+      diff += std::abs(a[n] - base[n]);
+      norm += base[n];
+    }
+    return diff / norm;
+  };
+  const double grid_effect = rel_l1(fine_on_base);
+  for (const char* floor : {"flow.Phi_vacuum=1e-13", "flow.Phi_mass_floor=1e-8"}) {
+    const double floor_effect = rel_l1(run({floor}));
+    std::printf("dam break: %s moves Phi by %.3e (relative L1); one grid refinement by %.3e\n", floor, floor_effect,
+                grid_effect);
+    EXPECT_LT(floor_effect, 0.01 * grid_effect) << floor;
+  }
+}
+
+TEST(FlowFloors, SettledBedDoesNotDependOnTheTemperatureFloor) {
+  std::vector<double> Phi[2];
+  const char* floors[2] = {"flow.T_floor=1e-12", "flow.T_floor=1e-14"};
+  for (int v = 0; v < 2; ++v) {
+    auto s = build("lithostatic", {"grid.ny=8", floors[v]});
+    run_to(*s, 0.1);
+    Phi[v] = gf::interior_to_host(s->state().grid, s->state().U, gf::flow::kPhi);
+  }
+  double diff = 0, norm = 0;
+  for (size_t n = 0; n < Phi[0].size(); ++n) {
+    diff += std::abs(Phi[1][n] - Phi[0][n]);
+    norm += Phi[0][n];
+  }
+  std::printf("settled bed: relative L1 difference for T_floor 1e-12 vs 1e-14: %.3e\n", diff / norm);
+  EXPECT_LT(diff / norm, 1e-3);
+}

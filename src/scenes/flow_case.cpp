@@ -227,7 +227,9 @@ std::vector<Real> discrete_lithostatic_rows(int top_row, Real dy, Real Pm, Real 
   return Phi;
 }
 
-std::unique_ptr<Scene> build_lithostatic(const config::Params& p) {
+// kCoupled: the segregating column of issue 4 (no exact solution: c changes the packing under way).
+template <bool kCoupled>
+std::unique_ptr<Scene> build_column(const config::Params& p) {
   return build_flow(p, [](const config::Params& pp, auto& s) {
     const FlowSetup& f = s.setup();
     const Grid g = s.state().grid;
@@ -257,6 +259,10 @@ std::unique_ptr<Scene> build_lithostatic(const config::Params& p) {
     Real M = 0;
     for (int j = 0; j < g.ny; ++j) M += rows_h(j) * dy;
     (void)H;
+    if constexpr (kCoupled) {
+      if (!f.segregation) pp.fail("segregation.enabled", "the segregating column needs segregation on");
+      return;
+    }
     const LithostaticProfile exact(mat, Pm, gabs, M);
     using S = std::decay_t<decltype(s)>;
     s.set_exact_error([exact, y0, dy](const S& sc) {
@@ -343,7 +349,9 @@ std::vector<SceneDef> flow_scene_defs() {
       flow_def("shear", "simple shear between moving walls (MODEL 5.4): uniform T and Coulomb stress ratio", build_shear),
       flow_def("dam-break", "a column released into vacuum in a closed box (robustness, conservation)", build_dam_break),
       flow_def("acoustic", "a linear acoustic wave in the kinetic regime (smooth: formal order)", build_acoustic),
-      flow_def("lithostatic", "a bed settling under gravity to the lithostatic profile (MODEL 5.3)", build_lithostatic),
+      flow_def("lithostatic", "a bed settling under gravity to the lithostatic profile (MODEL 5.3)", build_column<false>),
+      flow_def("segregation-packing", "a segregating agitated column: the packing follows Phimax(c) (paper fig. 2)",
+               build_column<true>),
   };
 }
 

@@ -1,0 +1,24 @@
+// Whole time steps of the scenes in src/ through their public interface, as the run loop drives
+// them. Only the advection scene exists in main so far; the flow and segregation scenes get their
+// benchmark here when they are merged (none is faked meanwhile).
+#include "perf/bench_common.hpp"
+#include "physics/advection_scene.hpp"
+
+namespace {
+
+// One SSP-RK2 step: copy U to U0 (read + write 16 each = 32), two stages of flux_divergence (32)
+// + rk_combine (64), ghost fills (O(n), not counted) = 224 B/cell.
+void scene_step_advection(benchmark::State& state) {
+  gf::AdvectionSetup setup;
+  setup.grid = gf::bench::square_grid(int(state.range(0)));
+  gf::AdvectionScene scene(setup);
+  const gf::Real dt = scene.stable_dt();
+  for (auto _ : state) {
+    scene.advance(dt);  // ends in a fence (ScopedPhase)
+    Kokkos::fence();
+  }
+  gf::bench::set_rates(state, double(setup.grid.cells()), 224.0);
+}
+BENCHMARK(scene_step_advection)->Apply(gf::bench::grid_sizes)->UseRealTime();
+
+}  // namespace

@@ -27,6 +27,7 @@ void state_redistribution(benchmark::State& state) {
     const int m = nbhd(k, j, i);
     a += (m != 0 && (m != gf::srd_bit(0, 0) || nrs(k, j, i) > 1)) ? 1 : 0;
   }, Kokkos::Sum<int>(active));
+  srd.apply(U, nvar);  // untimed: the first call allocates its scratch
   Kokkos::fence();
   for (auto _ : state) {
     srd.apply(U, nvar);

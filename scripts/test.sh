@@ -9,6 +9,6 @@ cd "$here/build"
 ctest --output-on-failure --timeout 900
 if [ -x perf/granflow_bench ]; then
   echo "[test] benchmark smoke run (tiny sizes, not a timing)"
-  GRANFLOW_BENCH_SMOKE=1 ./perf/granflow_bench --benchmark_min_time=0.001 --benchmark_filter='/(16|32)(/|$)' >/dev/null
+  GRANFLOW_BENCH_SMOKE=1 ./perf/granflow_bench --benchmark_min_time=0.001 >/dev/null
   echo "[test] benchmark smoke run passed"
 fi

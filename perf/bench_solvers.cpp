@@ -106,7 +106,7 @@ void mg_vcycle(benchmark::State& state) {
 BENCHMARK(mg_vcycle)->Apply(sizes_and_cases<2048>)->UseRealTime();
 
 // PCG with one V-cycle as preconditioner, from x = 0 to ||r|| <= 1e-10 ||b||: time per solve and
-// the iteration count; one solve per repetition, up to 1024^2 (2048^2 would take ~10 s a solve). No traffic model (iterations vary): bytes_per_cell is left at 0.
+// the iteration count; one solve per repetition, up to 1024^2 (a 2048^2 solve would take ~20 s). No traffic model (iterations vary): bytes_per_cell is left at 0.
 void mg_pcg_solve(benchmark::State& state) {
   const gf::bench::DiffusionProblem p = gf::bench::make_diffusion_problem(int(state.range(0)), gf::bench::DiffusionCase(state.range(1)));
   state.SetLabel(gf::bench::case_name(gf::bench::DiffusionCase(state.range(1))));

@@ -115,9 +115,11 @@ def report(out_dir):
         ctx[t], runs[t] = load(out_dir / f"threads_{t}.json")
     lscpu = (out_dir / "lscpu.txt").read_text() if (out_dir / "lscpu.txt").exists() else ""
     md = []
+    settings = (out_dir / "settings.txt").read_text().split() if (out_dir / "settings.txt").exists() else []
+    min_time = settings[1] if len(settings) > 1 else "?"
     md += ["### Machine and runs", ""] + machine_lines(lscpu, ctx) + [
-        "- medians of 5 repetitions (`--benchmark_repetitions=5 --benchmark_report_aggregates_only=true`); "
-        "cv: coefficient of variation of the repetitions", ""]
+        "- medians of 5 repetitions (`--benchmark_repetitions=5 --benchmark_report_aggregates_only=true`, "
+        f"`--benchmark_min_time={min_time}`); cv: coefficient of variation of the repetitions", ""]
 
     def rate(t, base, counter, **p):
         e = get(runs[t], base, **p)
@@ -146,8 +148,9 @@ def report(out_dir):
         for n in sizes:
             vals = [rate(t, "advection_flux_divergence", "cells_per_s", n=n, pattern=p) for p in range(len(PATTERNS))]
             best = max(range(len(vals)), key=lambda k: vals[k] or 0)
-            cells = [(f"**{fmt(v / 1e6)}**" if k == best else fmt(v / 1e6 if v else None)) for k, v in enumerate(vals)]
-            ratio = vals[best] / vals[0] if vals[0] else None
+            cells = [(f"**{fmt(v / 1e6)}**" if k == best and v else fmt(v / 1e6 if v else None))
+                     for k, v in enumerate(vals)]
+            ratio = vals[best] / vals[0] if vals[0] and vals[best] else None
             md.append(f"| {n}^2 | " + " | ".join(cells) + f" | {fmt(ratio)} ({PATTERNS[best]}) |")
         md.append("")
 
@@ -184,6 +187,8 @@ def report(out_dir):
     for c, name in enumerate(MG_CASES):
         for n in sizes_of(runs[2], "mg_vcycle", case=c):
             v1, v2 = get(runs[1], "mg_vcycle", n=n, case=c), get(runs[2], "mg_vcycle", n=n, case=c)
+            if v2 is None:
+                continue
             s1, s2 = get(runs[1], "mg_pcg_solve", n=n, case=c), get(runs[2], "mg_pcg_solve", n=n, case=c)
             md.append(f"| {name} | {n}^2 | {fmt(v2['levels'])} | {fmt(v2['factor_worst'])} | {fmt(v2['factor_mean'])} | "
                       f"{fmt(seconds(v1) * 1e3 if v1 else None)} | {fmt(seconds(v2) * 1e3)} | "
@@ -199,13 +204,13 @@ def report(out_dir):
         fr = triad_fraction(base, big, {})
         verdict = "met" if fr is not None and fr >= 60 else "NOT met"
         md.append(f"- {label} at {big}^2 on 2 threads: {fmt(fr)}% of the triad (target >= 60%): **{verdict}**")
-    s_scene, s_triad = speedup("scene_step_advection", 512, {}), speedup("stream_triad", big, {})
+    s_scene, s_triad = speedup("scene_step_advection", 512, {}), speedup("stream_triad", big, {}) if big else None
     s_triad512 = speedup("stream_triad", 512, {})
     verdict = "met" if s_scene and s_triad and s_scene >= s_triad else "NOT met"
     md.append(f"- strong scaling 1->2 threads of the advection scene step at 512^2: {fmt(s_scene)} vs the triad's "
               f"{fmt(s_triad)} at {big}^2 ({fmt(s_triad512)} at 512^2): **{verdict}**")
     worst = [(n, get(runs[2], "mg_vcycle", n=n, case=2)["factor_worst"]) for n in sizes_of(runs[2], "mg_vcycle", case=2)]
-    ok = all(f <= 0.2 for _, f in worst)
+    ok = bool(worst) and all(f <= 0.2 for _, f in worst)
     md.append("- multigrid factor <= 0.2 per V-cycle at every n on the 1e8-contrast drum: "
               + ", ".join(f"{n}^2: {fmt(f)}" for n, f in worst) + f": **{'met' if ok else 'NOT met'}**")
     md.append("")

@@ -28,13 +28,6 @@ inline void grid_sizes(benchmark::internal::Benchmark* b) {
   }
 }
 
-// One size only (scene strong scaling at 512^2), or the smoke sizes.
-inline void size_512(benchmark::internal::Benchmark* b) {
-  b->ArgName("n");
-  if (smoke_mode()) b->Arg(16)->Arg(32);
-  else b->Arg(512);
-}
-
 inline void set_rates(benchmark::State& state, double cells, double bytes_per_cell) {
   state.counters["cells_per_s"] = benchmark::Counter(cells, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["bytes_per_s"] =

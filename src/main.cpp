@@ -38,6 +38,13 @@ int run_command(const std::string& case_file, const std::vector<std::string>& se
               s.initial.total_mass != 0 ? (s.final.total_mass - s.initial.total_mass) / s.initial.total_mass : 0.0);
   std::printf("wall time by phase:\n");
   gf::PhaseTimers::global().report(std::cout, s.wall_seconds);
+  if (!lc.scene->postprocess.empty() && ctl.write_output) {
+    // Figures and profiles (the scene's own script; needs /usr/bin/python3 with h5py and matplotlib).
+    const std::string script = std::string(GRANFLOW_SOURCE_DIR) + "/" + lc.scene->postprocess;
+    const std::string cmd = "/usr/bin/python3 '" + script + "' '" + ctl.out_dir + "' '" + ctl.case_name + "'";
+    std::fflush(stdout);
+    if (std::system(cmd.c_str()) != 0) std::cerr << "granflow: note: post-processing failed: " << cmd << "\n";
+  }
   return gf::kExitOk;
 }
 

@@ -151,7 +151,7 @@ TEST(FlowViscous, OperatorIsSymmetricPositiveDefiniteWithWallsAndPeriodicity) {
       for (const char* stress : {"flow.viscous_stress=symmetric", "flow.viscous_stress=gradient"}) {
         auto s = build("shear", {slip, bx, stress, "grid.nx=8", "grid.ny=8"});
         auto& f = flow(*s);
-        gf::FlowViscousSolver v(f.setup());
+        gf::FlowViscousSolver v(f.setup(), gf::EBGeometry{});
         f.update_primitives();
         v.set_coefficients(f.primitives(), 1e-4);
         const auto& g = f.state().grid;

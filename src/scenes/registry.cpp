@@ -12,6 +12,7 @@ const std::vector<SceneDef>& scene_registry() {
     std::vector<SceneDef> d = {advection_scene_def(), segregation_column_scene_def(),
                                segregation_diffusive_scene_def(), segregation_tilted_scene_def()};
     for (auto& f : flow_scene_defs()) d.push_back(std::move(f));
+    d.push_back(tumbler_scene_def());
     return d;
   }();
   return defs;

@@ -17,6 +17,7 @@ struct SceneDef {
   std::string summary;
   std::function<void(config::Schema&)> declare;                                  // scene-specific keys
   std::function<std::unique_ptr<Scene>(const config::Params&)> build;            // after validation
+  std::string postprocess;  // script (repository-relative) run as: /usr/bin/python3 SCRIPT OUT_DIR CASE_NAME
 };
 
 const std::vector<SceneDef>& scene_registry();

@@ -6,6 +6,7 @@
 
 namespace gf {
 SceneDef advection_scene_def();
+SceneDef tumbler_scene_def();
 std::vector<SceneDef> flow_scene_defs();  // haff, haff-yield, lithostatic, shear, dam-break, acoustic
 SceneDef segregation_column_scene_def();
 SceneDef segregation_diffusive_scene_def();

@@ -41,6 +41,8 @@ struct FlowFaceFlux {
   Real g[2];
   Real Phi_vacuum, S0;
   bool wall_lo[2], wall_hi[2];
+  bool eb = false;
+  Array3 kappa;  // with eb: covered cells (kappa = 0) take no part in reconstruction stencils
 
   KOKKOS_INLINE_FUNCTION CellPrim prim(int d, int k, int j, int i) const {
     const int n = d == 0 ? wUx : wUy, t = d == 0 ? wUy : wUx;
@@ -50,13 +52,22 @@ struct FlowFaceFlux {
   // Flux through the low face of cell (k, j, i) in direction d, as seen by the cell on the right of
   // it (for_right = true) or on the left: the two differ only by their own hydrostatic correction.
   KOKKOS_INLINE_FUNCTION FluxVec<NV> operator()(int d, int k, int j, int i, bool for_right) const {
+    return flux(d, k, j, i, for_right, true);
+  }
+
+  // with_correction = false: the Riemann flux alone (cut cells take gravity as an explicit source).
+  KOKKOS_INLINE_FUNCTION FluxVec<NV> flux(int d, int k, int j, int i, bool for_right, bool with_correction) const {
     const Real h = d == 0 ? grid.dx : grid.dy;
     const Real gd = g[d];
     int km = k, jm = j, im = i, kmm = k, jmm = j, imm = i, kp = k, jp = j, ip = i;
     step_along(d, -1, km, jm, im);
     step_along(d, -2, kmm, jmm, imm);
     step_along(d, 1, kp, jp, ip);
-    const CellPrim Lm = prim(d, kmm, jmm, imm), L = prim(d, km, jm, im), R = prim(d, k, j, i), Rp = prim(d, kp, jp, ip);
+    CellPrim Lm = prim(d, kmm, jmm, imm), L = prim(d, km, jm, im), R = prim(d, k, j, i), Rp = prim(d, kp, jp, ip);
+    if (eb) {  // a covered outer stencil cell: one-sided, so the limited slope there is zero
+      if (kappa(kmm, jmm, imm) <= 0) Lm = L;
+      if (kappa(kp, jp, ip) <= 0) Rp = R;
+    }
     const SideRecon sl = reconstruct_side(Lm, L, R, Real(1), gd, h, lim, mat);
     const SideRecon sr = reconstruct_side(L, R, Rp, Real(-1), gd, h, lim, mat);
     const int face = d == 0 ? i - grid.ng : j - grid.ng;
@@ -67,7 +78,7 @@ struct FlowFaceFlux {
     else f = hllc_flux(sl.face, sr.face, Phi_vacuum);
     FluxVec<NV> out;
     out.v[kPhi] = f.mass;
-    out.v[kMx + d] = f.mom_n + (for_right ? sr.correction : sl.correction);
+    out.v[kMx + d] = f.mom_n + (with_correction ? (for_right ? sr.correction : sl.correction) : Real(0));
     out.v[kMx + (1 - d)] = f.mom_t;
     out.v[kPT] = f.heat;
     if constexpr (kSeg) {

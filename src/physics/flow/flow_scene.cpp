@@ -25,7 +25,11 @@ FlowScene<kSeg>::FlowScene(const FlowSetup& setup) : setup_(setup) {
   U0_ = Array4("flow_U0", NV, g.nk(), g.nj(), g.ni());
   dUdt_ = Array4("flow_dUdt", NV, g.nk(), g.nj(), g.ni());
   W_ = Array4("flow_W", kNumPrim, g.nk(), g.nj(), g.ni());
-  if (setup.viscous) viscous_ = std::make_unique<FlowViscousSolver>(setup);
+  if (setup.drum) {
+    eb_ = build_circle_geometry(g, setup.drum_wall);
+    srd_ = std::make_unique<StateRedistribution>(g, eb_);
+  }
+  if (setup.viscous) viscous_ = std::make_unique<FlowViscousSolver>(setup, eb_);
 }
 
 template <bool kSeg>
@@ -44,6 +48,13 @@ void FlowScene<kSeg>::set_primitives(const Array4& Win) {
     U(kPT, k, j, i) = filled ? Phi * max2(Win(3, k, j, i), Real(0)) : Real(0);
     if constexpr (kSeg) U(kSmall, k, j, i) = Phi * clamp(Win(4, k, j, i), Real(0), Real(1));
   });
+  if (setup_.drum) {  // no material in covered cells
+    const Array3 kap = eb_.kappa;
+    par_for("flow_zero_covered", state_.grid.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+      if (kap(k, j, i) <= 0)
+        for (int v = 0; v < NV; ++v) U(v, k, j, i) = 0;
+    });
+  }
   fill(state_.U);
 }
 
@@ -55,6 +66,26 @@ void FlowScene<kSeg>::fill(const Array4& U) const {
 template <bool kSeg>
 void FlowScene<kSeg>::update_primitives() const {
   compute_primitives<kSeg>(state_.grid, setup_.material, setup_.Phi_vacuum, state_.U, W_);
+  set_covered_primitives();
+}
+
+template <bool kSeg>
+void FlowScene<kSeg>::set_covered_primitives() const {
+  if (!setup_.drum) return;
+  const Array4 W = W_;
+  const Array3 kap = eb_.kappa;
+  const Grid g = state_.grid;
+  const CircleWall wall = setup_.drum_wall;
+  const Real om = setup_.omega;
+  par_for("flow_covered_primitives", g.all(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    if (kap(k, j, i) > 0) return;
+    W(wPhi, k, j, i) = 0;
+    W(wUx, k, j, i) = -om * (g.yc(j) - wall.yc);
+    W(wUy, k, j, i) = om * (g.xc(i) - wall.xc);
+    W(wT, k, j, i) = 0;
+    W(wC, k, j, i) = 0;
+    W(wP, k, j, i) = 0;
+  });
 }
 
 template <bool kSeg>
@@ -65,8 +96,12 @@ Real FlowScene<kSeg>::stable_dt() const {
   const Material mat = setup_.material;
   const Real S0 = kSeg ? setup_.S0 : Real(0);
   const Real gabs = kmath::sqrt(sqr(setup_.gravity[0]) + sqr(setup_.gravity[1]));
+  // Cut cells below half a cell are stabilised by state redistribution, not by the time step.
+  const bool drum = setup_.drum;
+  const Array3 kap = eb_.kappa;
   Real rate = 0;
   par_reduce("flow_stable_dt", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i, Real& r) {
+    if (drum && kap(k, j, i) < Real(0.5)) return;
     const Real cs = safe_sqrt(sound_speed2(W(wPhi, k, j, i), W(wT, k, j, i), W(wC, k, j, i), mat));
     const Real q = S0 * safe_sqrt(W(wT, k, j, i)) * gabs;  // fastest segregation wave
     // A direction with a single cell has no flux differences (its ghosts copy it): no limit from it.
@@ -94,7 +129,70 @@ void FlowScene<kSeg>::rhs(const Array4& U, const Array4& dUdt) const {
     ff.wall_lo[d] = setup_.bc.lo[d] == BoundaryKind::Wall;
     ff.wall_hi[d] = setup_.bc.hi[d] == BoundaryKind::Wall;
   }
+  if (setup_.drum) {
+    set_covered_primitives();
+    rhs_embedded(dUdt);
+    return;
+  }
   flux_divergence<NV>("flow_flux_divergence", state_.grid, ff, dUdt);
+}
+
+// Cut-cell update: fluxes through the open part of each face, the wall pressure on the wall segment,
+// and in cut cells gravity as an explicit source (the hydrostatic correction assumes full faces).
+// Small cells are then stabilised by state redistribution after each stage.
+template <bool kSeg>
+void FlowScene<kSeg>::rhs_embedded(const Array4& dUdt) const {
+  FlowFaceFlux<kSeg> ff;
+  ff.W = W_;
+  ff.grid = state_.grid;
+  ff.mat = setup_.material;
+  ff.lim = setup_.limiter;
+  ff.g[0] = setup_.gravity[0];
+  ff.g[1] = setup_.gravity[1];
+  ff.Phi_vacuum = setup_.Phi_vacuum;
+  ff.S0 = setup_.S0;
+  for (int d = 0; d < 2; ++d) ff.wall_lo[d] = ff.wall_hi[d] = false;
+  ff.eb = true;
+  ff.kappa = eb_.kappa;
+  const EBGeometry eb = eb_;
+  const Grid g = state_.grid;
+  const Array4 W = W_;
+  const Real gx = setup_.gravity[0], gy = setup_.gravity[1];
+  par_for("flow_eb_flux_divergence", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    const Real kap = eb.kappa(k, j, i);
+    if (kap <= 0) {
+      for (int v = 0; v < NV; ++v) dUdt(v, k, j, i) = 0;
+      return;
+    }
+    const Real aps[2][2] = {{eb.ax(k, j, i), eb.ax(k, j, i + 1)}, {eb.ay(k, j, i), eb.ay(k, j + 1, i)}};
+    const bool cut = kap < 1 || aps[0][0] < 1 || aps[0][1] < 1 || aps[1][0] < 1 || aps[1][1] < 1;
+    Real acc[NV];
+    for (int v = 0; v < NV; ++v) acc[v] = 0;
+    for (int d = 0; d < 2; ++d) {
+      const Real len = d == 0 ? g.dy : g.dx;  // face length
+      if (aps[d][0] > 0) {
+        const FluxVec<NV> f = ff.flux(d, k, j, i, true, !cut);
+        for (int v = 0; v < NV; ++v) acc[v] += aps[d][0] * len * f.v[v];
+      }
+      if (aps[d][1] > 0) {
+        const FluxVec<NV> f = d == 0 ? ff.flux(0, k, j, i + 1, false, !cut) : ff.flux(1, k, j + 1, i, false, !cut);
+        for (int v = 0; v < NV; ++v) acc[v] -= aps[d][1] * len * f.v[v];
+      }
+    }
+    const Real vol = kap * g.dx * g.dy;
+    if (cut) {
+      const Real Phi = W(wPhi, k, j, i);
+      // Wall pressure: the cell's pressure carried hydrostatically from its centroid to the wall's.
+      const Real pw = max2(W(wP, k, j, i) + Phi * (gx * (eb.wcx(k, j, i) - eb.vcx(k, j, i)) +
+                                                   gy * (eb.wcy(k, j, i) - eb.vcy(k, j, i))), Real(0));
+      const Real L = eb.wall_len(k, j, i);
+      acc[kMx] -= pw * L * eb.wnx(k, j, i);
+      acc[kMy] -= pw * L * eb.wny(k, j, i);
+      acc[kMx] += vol * Phi * gx;
+      acc[kMy] += vol * Phi * gy;
+    }
+    for (int v = 0; v < NV; ++v) dUdt(v, k, j, i) = acc[v] / vol;
+  });
 }
 
 template <bool kSeg>
@@ -127,7 +225,10 @@ void FlowScene<kSeg>::advance(Real dt) {
   {
     ScopedPhase phase("hyperbolic");
     auto L = [&](const Array4& U, const Array4& dUdt) { rhs(U, dUdt); };
-    auto F = [&](const Array4& U) { fill(U); };
+    auto F = [&](const Array4& U) {
+      if (srd_) srd_->apply(U, NV);  // small cut cells: a conservative, bound-keeping convex average
+      fill(U);
+    };
     ssp_rk2(state_.grid, NV, dt, state_.U, U0_, dUdt_, L, F);
   }
   if (viscous_) {
@@ -154,7 +255,10 @@ Real FlowScene<kSeg>::max_speed() const {
   update_primitives();
   const Array4 W = W_;
   Real m = 0;
+  const bool drum = setup_.drum;
+  const Array3 kap = eb_.kappa;
   par_reduce("flow_max_speed", state_.grid.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i, Real& r) {
+    if (drum && kap(k, j, i) <= 0) return;
     r = max2(r, kmath::sqrt(sqr(W(wUx, k, j, i)) + sqr(W(wUy, k, j, i))));
   }, Kokkos::Max<Real>(m));
   return m;
@@ -166,13 +270,21 @@ Diagnostics FlowScene<kSeg>::diagnostics() const {
   const Grid& g = state_.grid;
   const Real V = g.cell_volume();
   const Real vac = setup_.Phi_vacuum;
+  // Cell volumes are kappa V with a drum, V without.
+  const bool drum = setup_.drum;
+  const Array3 kap = eb_.kappa;
   Diagnostics d;
-  d.total_mass = V * sum_over("flow_mass", g.interior(), KOKKOS_LAMBDA(int k, int j, int i) { return U(kPhi, k, j, i); });
+  d.total_mass = V * sum_over("flow_mass", g.interior(), KOKKOS_LAMBDA(int k, int j, int i) {
+    return (drum ? kap(k, j, i) : Real(1)) * U(kPhi, k, j, i);
+  });
   if constexpr (kSeg)
-    d.total_small = V * sum_over("flow_small_mass", g.interior(), KOKKOS_LAMBDA(int k, int j, int i) { return U(kSmall, k, j, i); });
+    d.total_small = V * sum_over("flow_small_mass", g.interior(), KOKKOS_LAMBDA(int k, int j, int i) {
+      return (drum ? kap(k, j, i) : Real(1)) * U(kSmall, k, j, i);
+    });
   d.kinetic_energy = V * sum_over("flow_kinetic_energy", g.interior(), KOKKOS_LAMBDA(int k, int j, int i) {
     const Real Phi = U(kPhi, k, j, i);
-    return Phi > vac ? Real(0.5) * (sqr(U(kMx, k, j, i)) + sqr(U(kMy, k, j, i))) / Phi : Real(0);
+    const Real w = drum ? kap(k, j, i) : Real(1);
+    return Phi > vac ? w * Real(0.5) * (sqr(U(kMx, k, j, i)) + sqr(U(kMy, k, j, i))) / Phi : Real(0);
   });
   Real Tmax = 0;
   par_reduce("flow_max_T", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i, Real& r) {
@@ -206,6 +318,7 @@ std::vector<io::FieldData> FlowScene<kSeg>::output_fields() const {
   out.push_back({"T", 1, interior_to_host(g, W, wT)});
   out.push_back({"p", 1, interior_to_host(g, W, wP)});
   out.push_back({"Phimax", 1, interior_to_host(g, pm)});
+  if (setup_.drum) out.push_back({"volume_fraction", 1, interior_to_host(g, eb_.kappa)});
   return out;
 }
 

@@ -6,6 +6,8 @@
 #include <functional>
 #include <memory>
 
+#include "mesh/embedded_boundary.hpp"
+#include "mesh/state_redistribution.hpp"
 #include "physics/flow/flow_layout.hpp"
 #include "physics/flow/flow_setup.hpp"
 #include "physics/scene.hpp"
@@ -46,19 +48,25 @@ class FlowScene final : public Scene {
   const Array4& primitives() const { return W_; }  // valid after update_primitives()
   void update_primitives() const;
   const FlowStepStats& last_stats() const { return stats_; }
-  // Max over interior cells of |u| (m/s), and min/max of Phi, Phi - phi, T, for checks.
+  // Max over interior (uncovered) cells of |u| (m/s).
   Real max_speed() const;
+  // The drum's cut-cell geometry (empty Views without a drum).
+  const EBGeometry& geometry() const { return eb_; }
 
  private:
   void fill(const Array4& U) const;
   void rhs(const Array4& U, const Array4& dUdt) const;
   void local_sources(Real dt);
+  void rhs_embedded(const Array4& dUdt) const;
+  void set_covered_primitives() const;  // covered cells: wall velocity, no material
 
   FlowSetup setup_;
   MirrorParity parity_;
   Array4 U0_, dUdt_;
   mutable Array4 W_;
   std::unique_ptr<FlowViscousSolver> viscous_;
+  EBGeometry eb_;
+  std::unique_ptr<StateRedistribution> srd_;
   FlowStepStats stats_;
   std::function<ErrorNorms(const FlowScene&)> exact_error_;
 };

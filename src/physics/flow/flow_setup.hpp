@@ -3,6 +3,7 @@
 #include <string>
 
 #include "kernels/closures.hpp"
+#include "kernels/cutcell.hpp"
 #include "kernels/reconstruct.hpp"
 #include "mesh/boundary.hpp"
 
@@ -29,6 +30,11 @@ struct FlowSetup {
   Real Phi_mass_floor = 1e-6; // floor of Phi in the implicit solves' mass term
   Real solver_rtol = 1e-8;  // far below 1e-7 is under the rounding of b - Ax at 1e8 contrasts
   int solver_max_iterations = 400;
+  // Embedded drum wall (a circle; the material is inside) rotating at omega [rad/s, > 0 counter-
+  // clockwise] about its centre: no-slip wall velocity omega x r. Plane boundaries then lie outside.
+  bool drum = false;
+  CircleWall drum_wall{0, 0, 1};
+  Real omega = 0;
   // Segregation (compiled in only when the scene asks for it).
   bool segregation = false;
   Real S0 = 1.5;

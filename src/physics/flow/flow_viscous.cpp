@@ -28,6 +28,12 @@ struct ViscousForce {
   Grid g;
   bool symmetric;
   bool periodic[2];
+  bool eb = false, homogeneous = true;
+  Array3 kappa, ax, ay, wall_w, wall_ux, wall_uy;
+
+  KOKKOS_INLINE_FUNCTION Real aperture(int d, int k, int j, int i) const {
+    return eb ? (d == 0 ? ax(k, j, i) : ay(k, j, i)) : Real(1);
+  }
 
   KOKKOS_INLINE_FUNCTION void operator()(int k, int j, int i, Real& fx, Real& fy) const {
     const Real vol = g.dx * g.dy, idx = 1 / g.dx, idy = 1 / g.dy;
@@ -38,7 +44,7 @@ struct ViscousForce {
       const Real sgn = s == 0 ? Real(1) : Real(-1);
       // x-face between i+s-1 and i+s
       {
-        const Real w = boundary_weight(i + s - g.ng, g.nx, periodic[0]);
+        const Real w = boundary_weight(i + s - g.ng, g.nx, periodic[0]) * aperture(0, k, j, i + s);
         if (w > 0) {
           const int il = i + s - 1, ir = i + s;
           const Real ef = Real(0.5) * (eta(k, j, il) + eta(k, j, ir));
@@ -49,7 +55,7 @@ struct ViscousForce {
       }
       // y-face between j+s-1 and j+s
       {
-        const Real w = boundary_weight(j + s - g.ng, g.ny, periodic[1]);
+        const Real w = boundary_weight(j + s - g.ng, g.ny, periodic[1]) * aperture(1, k, j + s, i);
         if (w > 0) {
           const int jl = j + s - 1, jr = j + s;
           const Real ef = Real(0.5) * (eta(k, jl, i) + eta(k, jr, i));
@@ -59,6 +65,11 @@ struct ViscousForce {
         }
       }
     }
+    if (eb && wall_w(k, j, i) > 0) {  // friction with the moving drum wall (no-slip)
+      const Real w = wall_w(k, j, i);
+      fx += w * (V(0, k, j, i) - (homogeneous ? Real(0) : wall_ux(k, j, i)));
+      fy += w * (V(1, k, j, i) - (homogeneous ? Real(0) : wall_uy(k, j, i)));
+    }
     if (!symmetric) return;
     // Nodes at the four corners: node (ia, jb) is the lower-left corner of cell (ia, jb).
     for (int b = 0; b < 2; ++b)
@@ -66,6 +77,9 @@ struct ViscousForce {
         const int ia = i + a, jb = j + b;
         const Real w = boundary_weight(ia - g.ng, g.nx, periodic[0]) * boundary_weight(jb - g.ng, g.ny, periodic[1]);
         if (!(w > 0)) continue;
+        if (eb && (kappa(k, jb, ia) <= 0 || kappa(k, jb, ia - 1) <= 0 || kappa(k, jb - 1, ia) <= 0 ||
+                   kappa(k, jb - 1, ia - 1) <= 0))
+          continue;  // a node touching the wall region: the wall term carries the friction there
         const Real dyux = (V(0, k, jb, ia) + V(0, k, jb, ia - 1) - V(0, k, jb - 1, ia) - V(0, k, jb - 1, ia - 1)) *
                           Real(0.5) * idy;
         const Real dxuy = (V(1, k, jb, ia) + V(1, k, jb - 1, ia) - V(1, k, jb, ia - 1) - V(1, k, jb - 1, ia - 1)) *
@@ -80,8 +94,13 @@ struct ViscousForce {
 
 }  // namespace
 
-FlowViscousSolver::FlowViscousSolver(const FlowSetup& setup) : setup_(setup) {
+FlowViscousSolver::FlowViscousSolver(const FlowSetup& setup, const EBGeometry& eb) : setup_(setup), eb_(eb) {
   const Grid& g = setup.grid;
+  if (setup.drum) {
+    wall_w_ = Array3("visc_wall_w", g.nk(), g.nj(), g.ni());
+    wall_ux_ = Array3("visc_wall_ux", g.nk(), g.nj(), g.ni());
+    wall_uy_ = Array3("visc_wall_uy", g.nk(), g.nj(), g.ni());
+  }
   if (g.nz > 1) throw InputError("the implicit viscous solver is 2D only (grid.nz = 1)");
   eta_ = Array3("visc_eta", g.nk(), g.nj(), g.ni());
   lambda_ = Array3("visc_lambda", g.nk(), g.nj(), g.ni());
@@ -171,15 +190,32 @@ void FlowViscousSolver::fold_ghosts(const Array4& F) const {
 void FlowViscousSolver::apply_momentum(const Array4& x, const Array4& y, bool homogeneous) const {
   fill_bc(x, 0, homogeneous);
   const Grid g = setup_.grid;
-  ViscousForce vf{x, eta_, g, setup_.stress == ViscousStress::Symmetric,
-                  {setup_.bc.lo[0] == BoundaryKind::Periodic, setup_.bc.lo[1] == BoundaryKind::Periodic}};
+  ViscousForce vf;
+  vf.V = x;
+  vf.eta = eta_;
+  vf.g = g;
+  vf.symmetric = setup_.stress == ViscousStress::Symmetric;
+  vf.periodic[0] = setup_.bc.lo[0] == BoundaryKind::Periodic;
+  vf.periodic[1] = setup_.bc.lo[1] == BoundaryKind::Periodic;
+  if (setup_.drum) {
+    vf.eb = true;
+    vf.homogeneous = homogeneous;
+    vf.kappa = eb_.kappa;
+    vf.ax = eb_.ax;
+    vf.ay = eb_.ay;
+    vf.wall_w = wall_w_;
+    vf.wall_ux = wall_ux_;
+    vf.wall_uy = wall_uy_;
+  }
+  const bool drum = setup_.drum;
+  const Array3 kap = eb_.kappa;
   const Array4 F = force_;
   Kokkos::deep_copy(F, 0.0);
   // Interior plus the first ghost ring, whose forces the fold returns to the cells they mirror.
   const Box ring{0, g.nk(), g.ng - 1, g.ng + g.ny + 1, g.ng - 1, g.ng + g.nx + 1};
   par_for("visc_force", ring, KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    Real fx, fy;
-    vf(k, j, i, fx, fy);
+    Real fx = 0, fy = 0;
+    if (!drum || kap(k, j, i) > 0) vf(k, j, i, fx, fy);
     F(0, k, j, i) = fx;
     F(1, k, j, i) = fy;
   });
@@ -205,6 +241,31 @@ void FlowViscousSolver::set_coefficients(const Array4& W, Real dt) {
     lam(k, j, i) = conductivity(Phi, T, G, py, mat, reg);
     m(k, j, i) = max2(Phi, floor) * vol / dt;
   });
+  if (setup_.drum) {
+    const EBGeometry eb = eb_;
+    const Array3 ww = wall_w_, wux = wall_ux_, wuy = wall_uy_;
+    const CircleWall wall = setup_.drum_wall;
+    const Real om = setup_.omega, hmin = Real(0.1) * (g.dx < g.dy ? g.dx : g.dy);
+    par_for("visc_eb_coefficients", g.all(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+      const Real kap = eb.kappa(k, j, i);
+      if (kap <= 0) {  // covered: an identity row, decoupled by zero apertures
+        m(k, j, i) = 1;
+        ww(k, j, i) = 0;
+        return;
+      }
+      m(k, j, i) *= kap;
+      const Real L = eb.wall_len(k, j, i);
+      if (L > 0) {
+        const Real dist = kmath::fabs((eb.vcx(k, j, i) - eb.wcx(k, j, i)) * eb.wnx(k, j, i) +
+                                      (eb.vcy(k, j, i) - eb.wcy(k, j, i)) * eb.wny(k, j, i));
+        ww(k, j, i) = eta(k, j, i) * L / max2(dist, hmin);
+        wux(k, j, i) = -om * (eb.wcy(k, j, i) - wall.yc);
+        wuy(k, j, i) = om * (eb.wcx(k, j, i) - wall.xc);
+      } else {
+        ww(k, j, i) = 0;
+      }
+    });
+  }
   // Preconditioner blocks: scalar Laplacian-like operators, normal direction weighted 2 eta in the
   // symmetric form; a no-slip (or, for the normal component, any) wall is a Dirichlet term in a.
   const bool sym = setup_.stress == ViscousStress::Symmetric;
@@ -218,7 +279,19 @@ void FlowViscousSolver::set_coefficients(const Array4& W, Real dt) {
       dir_hi[d] = setup_.bc.hi[d] == BoundaryKind::Wall && (c == d || setup_.wall_slip[d][1] == WallSlip::NoSlip);
     }
     const bool dxl = dir_lo[0], dxh = dir_hi[0], dyl = dir_lo[1], dyh = dir_hi[1];
+    const bool drum = setup_.drum;
+    const EBGeometry eb = eb_;
+    const Array3 ww = wall_w_;
     par_for("visc_prec_coefficients", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+      if (drum) {
+        wx(k, j, i) = fxn * Real(0.5) * (eta(k, j, i - 1) + eta(k, j, i)) * g.dy / g.dx * eb.ax(k, j, i);
+        wy(k, j, i) = fyn * Real(0.5) * (eta(k, j - 1, i) + eta(k, j, i)) * g.dx / g.dy * eb.ay(k, j, i);
+        wx(k, j, i + 1) = fxn * Real(0.5) * (eta(k, j, i) + eta(k, j, i + 1)) * g.dy / g.dx * eb.ax(k, j, i + 1);
+        wy(k, j + 1, i) = fyn * Real(0.5) * (eta(k, j, i) + eta(k, j + 1, i)) * g.dx / g.dy * eb.ay(k, j + 1, i);
+        a(k, j, i) = m(k, j, i) + ww(k, j, i);
+        if (aw.extent(0) > 0) aw(k, j, i) = ww(k, j, i);
+        return;
+      }
       wx(k, j, i) = fxn * Real(0.5) * (eta(k, j, i - 1) + eta(k, j, i)) * g.dy / g.dx;
       wy(k, j, i) = fyn * Real(0.5) * (eta(k, j - 1, i) + eta(k, j, i)) * g.dx / g.dy;
       if (i == g.ng + g.nx - 1) wx(k, j, i + 1) = fxn * Real(0.5) * (eta(k, j, i) + eta(k, j, i + 1)) * g.dy / g.dx;
@@ -235,9 +308,15 @@ void FlowViscousSolver::set_coefficients(const Array4& W, Real dt) {
   // Conduction: adiabatic walls (no coupling across them), periodic through the operator's flags.
   {
     const Array3 a = cond_op_.a, wx = cond_op_.wx, wy = cond_op_.wy;
+    const bool drum = setup_.drum;
+    const EBGeometry eb = eb_;
     par_for("cond_coefficients", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-      wx(k, j, i) = Real(1.5) * Real(0.5) * (lam(k, j, i - 1) + lam(k, j, i)) * g.dy / g.dx;
-      wy(k, j, i) = Real(1.5) * Real(0.5) * (lam(k, j - 1, i) + lam(k, j, i)) * g.dx / g.dy;
+      // Adiabatic drum wall: conduction only through the open part of each face.
+      const Real apx = drum ? eb.ax(k, j, i) : Real(1), apy = drum ? eb.ay(k, j, i) : Real(1);
+      wx(k, j, i) = Real(1.5) * Real(0.5) * (lam(k, j, i - 1) + lam(k, j, i)) * g.dy / g.dx * apx;
+      wy(k, j, i) = Real(1.5) * Real(0.5) * (lam(k, j - 1, i) + lam(k, j, i)) * g.dx / g.dy * apy;
+      if (drum && i == g.ng + g.nx - 1) wx(k, j, i + 1) = 0;
+      if (drum && j == g.ng + g.ny - 1) wy(k, j + 1, i) = 0;
       a(k, j, i) = m(k, j, i);
     });
   }

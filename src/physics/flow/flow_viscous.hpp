@@ -14,6 +14,7 @@
 // Conduction: (Phi V/dt) T - 3/2 div(lambda grad T) = (Phi V/dt) T*, adiabatic walls.
 #include <memory>
 
+#include "mesh/embedded_boundary.hpp"
 #include "physics/flow/flow_scene.hpp"
 #include "solvers/cell_operator.hpp"
 #include "solvers/multigrid.hpp"
@@ -23,7 +24,10 @@ namespace gf {
 
 class FlowViscousSolver {
  public:
-  explicit FlowViscousSolver(const FlowSetup& setup);
+  // With a drum (setup.drum), eb is its cut-cell geometry: faces count by their open aperture, nodes
+  // touching covered cells drop out, and each cut cell feels the moving wall through a friction term
+  // eta L |u - u_wall|^2 / (2 d) in E (d: centroid-to-wall distance), covered cells are identity rows.
+  FlowViscousSolver(const FlowSetup& setup, const EBGeometry& eb);
 
   // Boundary values of the velocity in W's ghost cells (components wUx, wUy): no-slip walls give the
   // wall velocity at the wall (linear extrapolation), free-slip mirrors, periodic copies.
@@ -40,6 +44,8 @@ class FlowViscousSolver {
   void fold_ghosts(const Array4& F) const;
 
   FlowSetup setup_;
+  EBGeometry eb_;
+  Array3 wall_w_, wall_ux_, wall_uy_;  // drum: wall friction coefficient and wall velocity per cut cell
   Array3 eta_, lambda_, mass_;
   Array4 vel_, rhs_, force_, T_, rhsT_;
   CellOperator prec_op_[2], cond_op_;

@@ -1,0 +1,104 @@
+#!/usr/bin/python3
+"""Figures and profiles of a granflow tumbler run (the paper's figures 1 and 2).
+
+Usage: /usr/bin/python3 scripts/plot_tumbler.py OUT_DIR [CASE_NAME] [SNAPSHOT.h5]
+Writes into OUT_DIR: figure1.png (c = phi/Phi, scale 0..1), figure2.png (Phi, scale 0.6..0.66),
+profiles.csv (azimuthally averaged c(r) and Phi(r) of the bed, r/R bins), and prints the checks of
+issue 5 (core, ring, wall, packing, surface angle). Uses the last snapshot unless one is given.
+"""
+import csv
+import glob
+import math
+import os
+import sys
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def load(path):
+    with h5py.File(path, "r") as h:
+        d = {k: h[k][0] for k in ("Phi", "c", "T", "volume_fraction", "Phimax") if k in h}
+        d["u"] = h["u"][0]
+        d["x"], d["y"] = h["x"][:], h["y"][:]
+        d["time"] = float(h.attrs["time"])
+    return d
+
+
+def main():
+    out = sys.argv[1]
+    case = sys.argv[2] if len(sys.argv) > 2 else "tumbler"
+    snap = sys.argv[3] if len(sys.argv) > 3 else sorted(glob.glob(os.path.join(out, case + "_[0-9]*.h5")))[-1]
+    d = load(snap)
+    X, Y = np.meshgrid(d["x"], d["y"])
+    r = np.hypot(X, Y)
+    R = 0.05
+    run_toml = os.path.join(out, "run.toml")
+    if os.path.exists(run_toml):  # the drum radius as the run had it
+        import re
+        m = re.search(r"^\s*radius\s*=\s*([0-9.eE+-]+)", open(run_toml).read(), re.M)
+        if m:
+            R = float(m.group(1))
+    inside = d["volume_fraction"] > 0
+    bed = inside & (d["Phi"] > 0.3)
+    extent = [d["x"][0], d["x"][-1], d["y"][0], d["y"][-1]]
+    for name, field, lo, hi, label in (("figure1.png", d["c"], 0.0, 1.0, "c = phi / Phi"),
+                                       ("figure2.png", d["Phi"], 0.6, 0.66, "Phi")):
+        fig, ax = plt.subplots(figsize=(5.2, 4.4))
+        masked = np.ma.masked_where(~bed if name == "figure1.png" else ~inside, field)
+        im = ax.imshow(masked, origin="lower", extent=extent, cmap="jet", vmin=lo, vmax=hi)
+        ax.add_patch(plt.Circle((0, 0), R, fill=False, color="k", lw=1))
+        ax.set_aspect("equal")
+        ax.set_title(f"{label} at t = {d['time']:.2f} s")
+        fig.colorbar(im, ax=ax)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, name), dpi=120)
+        plt.close(fig)
+    # Azimuthal averages over the bed, 20 radial bins.
+    edges = np.linspace(0, R, 21)
+    rows = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        m = bed & (r >= a) & (r < b)
+        w = (d["Phi"] * d["volume_fraction"])[m]
+        rows.append(((a + b) / 2 / R, float((d["c"][m] * w).sum() / w.sum()) if w.sum() > 0 else float("nan"),
+                     float(d["Phi"][m].mean()) if m.any() else float("nan"), int(m.sum())))
+    with open(os.path.join(out, "profiles.csv"), "w", newline="") as f:
+        wr = csv.writer(f)
+        wr.writerow(["r_over_R", "c_mean", "Phi_mean", "cells"])
+        wr.writerows(rows)
+
+    def mean_c(rlo, rhi):
+        m = bed & (r >= rlo * R) & (r < rhi * R)
+        w = (d["Phi"] * d["volume_fraction"])[m]
+        return float((d["c"][m] * w).sum() / w.sum()) if w.sum() > 0 else float("nan")
+
+    ring = [c for (rr, c, _, n) in rows if 0.4 < rr < 0.8 and n > 0]
+    static = bed & (d["T"] < 1e-6)  # below the flowing layer: no agitation
+    print(f"t = {d['time']:.3f} s, snapshot {os.path.basename(snap)}")
+    print(f"core   mean c (r < 0.3 R):       {mean_c(0, 0.3):.3f}   (paper: unchanged, 0.5)")
+    print(f"ring   max c in 0.4 R < r < 0.8 R: {max(ring) if ring else float('nan'):.3f}   (paper: small particles, >= 0.65)")
+    print(f"wall   mean c (0.9 R < r < R):    {mean_c(0.9, 1.0):.3f}   (paper: large particles, < 0.4)")
+    if static.any():
+        print(f"static bed Phi range:             {d['Phi'][static].min():.3f} .. {d['Phi'][static].max():.3f}")
+    if "Phimax" in d:
+        print(f"largest Phimax in the bed:        {d['Phimax'][bed].max():.3f}")
+    # Free-surface angle: a line fit through the topmost bed cell of each column away from the wall.
+    xs, ys = [], []
+    for i, x in enumerate(d["x"]):
+        if abs(x) > 0.6 * R:
+            continue
+        col = np.where(bed[:, i])[0]
+        if col.size:
+            xs.append(x)
+            ys.append(d["y"][col.max()])
+    if len(xs) > 2:
+        slope = np.polyfit(xs, ys, 1)[0]
+        print(f"free-surface angle:               {math.degrees(math.atan(abs(slope))):.1f} deg")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,87 @@
+// The tumbler on a coarse grid for a short time: the embedded drum wall keeps mass and small-particle
+// mass to round-off, bounds hold in every cell at every step, and the moving wall drags the bed.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "physics/flow/flow_scene.hpp"
+#include "scenes/registry.hpp"
+
+namespace {
+
+using gf::Real;
+using Tumbler = gf::FlowScene<true>;
+
+std::unique_ptr<gf::Scene> build_tumbler(std::vector<std::string> sets) {
+  sets.push_back("output.enabled=false");
+  const gf::LoadedCase lc = gf::load_case(std::string(GRANFLOW_SOURCE_DIR) + "/cases/tumbler.toml", sets);
+  return lc.scene->build(lc.params);
+}
+
+// Runs to t_end scanning bounds after every step; returns the number of bad cells seen.
+int run_scanning(Tumbler& s, double t_end) {
+  const gf::Material mat = s.setup().material;
+  const gf::Array3 kap = s.geometry().kappa;
+  int bad_total = 0;
+  while (s.state().time < t_end - 1e-12) {
+    s.advance(std::min(s.stable_dt(), t_end - s.state().time));
+    s.update_primitives();
+    const gf::Array4 U = s.state().U, W = s.primitives();
+    int bad = 0;
+    gf::par_reduce("tumbler_scan", s.state().grid.interior(), KOKKOS_LAMBDA(int k, int j, int i, int& n) {
+      const Real Phi = U(gf::flow::kPhi, k, j, i), phi = U(gf::flow::kSmall, k, j, i), T = W(gf::flow::wT, k, j, i);
+      if (kap(k, j, i) <= 0) {
+        if (Phi != 0 || phi != 0) ++n;  // no mass in covered cells
+        return;
+      }
+      if (!(Phi >= 0) || !(Phi < gf::phimax(W(gf::flow::wC, k, j, i), mat.packing)) || !(T >= 0) || !(phi >= 0) ||
+          !(phi <= Phi * (1 + 1e-14)))
+        ++n;
+    }, Kokkos::Sum<int>(bad));
+    bad_total += bad;
+    if (bad) break;
+  }
+  return bad_total;
+}
+
+}  // namespace
+
+TEST(Tumbler, CoarseDrumConservesMassKeepsBoundsAndTheWallDragsTheBed) {
+  auto sp = build_tumbler({"grid.nx=24", "grid.ny=24"});
+  auto& s = dynamic_cast<Tumbler&>(*sp);
+  const auto d0 = s.diagnostics();
+  ASSERT_EQ(run_scanning(s, 0.3), 0);
+  const auto d1 = s.diagnostics();
+  EXPECT_NEAR(d1.total_mass, d0.total_mass, 1e-12 * d0.total_mass);
+  EXPECT_NEAR(d1.total_small, d0.total_small, 1e-12 * d0.total_small);
+  // Below the flowing layer the bed turns with the drum: speed / (|omega| r) close to 1.
+  s.update_primitives();
+  const auto& g = s.state().grid;
+  auto W = Kokkos::create_mirror_view_and_copy(gf::HostSpace(), s.primitives());
+  auto kap = Kokkos::create_mirror_view_and_copy(gf::HostSpace(), s.geometry().kappa);
+  const Real om = std::abs(s.setup().omega), R = s.setup().drum_wall.R;
+  std::vector<double> ratio;
+  for (int j = g.ng; j < g.ng + g.ny; ++j)
+    for (int i = g.ng; i < g.ng + g.nx; ++i) {
+      const Real x = g.xc(i), y = g.yc(j), r = std::hypot(x, y);
+      if (kap(0, j, i) < 1 || W(gf::flow::wPhi, 0, j, i) < 0.6 || y > -0.3 * R || r < 0.3 * R) continue;
+      ratio.push_back(std::hypot(W(gf::flow::wUx, 0, j, i), W(gf::flow::wUy, 0, j, i)) / (om * r));
+    }
+  ASSERT_GT(ratio.size(), 10u);
+  std::sort(ratio.begin(), ratio.end());
+  const double median = ratio[ratio.size() / 2];
+  std::printf("tumbler 24x24, t = 0.3 s: bed speed / drum speed, median over %zu deep cells: %.3f\n", ratio.size(),
+              median);
+  EXPECT_NEAR(median, 1.0, 0.1);
+}
+
+TEST(Tumbler, ExtremeVariantFastRotationAndStrongSegregationStaysBoundedAndConservative) {
+  auto sp = build_tumbler({"grid.nx=24", "grid.ny=24", "tumbler.rotation_rps=0.5", "segregation.S0=15"});
+  auto& s = dynamic_cast<Tumbler&>(*sp);
+  const auto d0 = s.diagnostics();
+  ASSERT_EQ(run_scanning(s, 0.2), 0);
+  const auto d1 = s.diagnostics();
+  EXPECT_NEAR(d1.total_mass, d0.total_mass, 1e-12 * d0.total_mass);
+  EXPECT_NEAR(d1.total_small, d0.total_small, 1e-12 * d0.total_small);
+}

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# The main job: sets everything up, builds, and runs the main case (default cases/advection.toml;
+# The main job: sets everything up, builds, and runs the main case (default cases/tumbler.toml, the
+# paper's rotating drum;
 # pass another case file and granflow options after it).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 export OMP_NUM_THREADS="${OMP_NUM_THREADS:-2}" OMP_PROC_BIND="${OMP_PROC_BIND:-spread}" OMP_PLACES="${OMP_PLACES:-threads}"
 bash "$here/scripts/build.sh"
-case_file="${1:-$here/cases/advection.toml}"
+case_file="${1:-$here/cases/tumbler.toml}"
 shift || true
 cd "$here"
 exec "$here/build/granflow" run "$case_file" "$@"

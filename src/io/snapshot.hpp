@@ -9,7 +9,8 @@
 //   /x, /y, /z         float64 cell-centre coordinates, sizes nx, ny, nz.
 //   root attributes    time (float64), step (int64), origin (float64[3], x y z: lower corner of the
 //                      interior), spacing (float64[3], dx dy dz), dims (int64[3], nx ny nz), then the
-//                      snapshot's extra attributes as float64 scalars.
+//                      snapshot's extra attributes as float64 scalars and its text attributes as
+//                      fixed-length, null-terminated strings (e.g. the resolved case of a checkpoint).
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,6 +39,7 @@ struct Snapshot {
   long long step = 0;
   std::vector<FieldData> fields;
   std::vector<std::pair<std::string, double>> attributes;
+  std::vector<std::pair<std::string, std::string>> text_attributes;
 
   // The field of that name, or nullptr.
   const FieldData* find(const std::string& name) const;
@@ -52,5 +54,9 @@ void write_snapshot(const std::string& path, const Snapshot& snapshot);
 // Reads back everything write_snapshot wrote (fields in written order, original ncomp).
 // Throws gf::IoError if the file is missing, unreadable or does not follow the layout.
 Snapshot read_snapshot(const std::string& path);
+
+// Like read_snapshot but without the field values (fields keep name and ncomp, data stays empty):
+// what an XDMF series needs to list a snapshot again, at a fraction of the cost.
+Snapshot read_snapshot_metadata(const std::string& path);
 
 }  // namespace gf::io

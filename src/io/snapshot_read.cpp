@@ -1,4 +1,6 @@
 #include <algorithm>
+#include <cstring>
+#include <optional>
 
 #include "core/errors.hpp"
 #include "io/hdf5_util.hpp"
@@ -41,6 +43,25 @@ long long read_int64_attribute(hid_t loc, const std::string& name, const std::st
   long long v = 0;
   check(H5Aread(attr.get(), H5T_NATIVE_LLONG, &v), path, what);
   return v;
+}
+
+// A text attribute's value, or nothing when the attribute is not a string.
+std::optional<std::string> read_text_attribute(hid_t loc, const std::string& name, const std::string& path) {
+  const std::string what = "cannot read attribute '" + name + "'";
+  Handle attr = checked(H5Aopen(loc, name.c_str(), H5P_DEFAULT), path, what);
+  Handle type = checked(H5Aget_type(attr.get()), path, what);
+  const H5T_class_t cls = H5Tget_class(type.get());
+  if (cls == H5T_NO_CLASS) h5::fail(path, what);
+  if (cls != H5T_STRING) return std::nullopt;
+  const htri_t variable = H5Tis_variable_str(type.get());
+  if (variable < 0) h5::fail(path, what);
+  if (variable > 0) bad_layout(path, "attribute '" + name + "' is a variable-length string");
+  const size_t size = H5Tget_size(type.get());
+  if (size == 0) h5::fail(path, what);
+  std::string text(size, '\0');
+  check(H5Aread(attr.get(), type.get(), text.data()), path, what);
+  text.resize(std::strlen(text.c_str()));  // drop the terminator and any padding
+  return text;
 }
 
 struct OrderIndexes {
@@ -93,7 +114,7 @@ std::vector<std::string> link_names(hid_t group, H5_index_t index, const std::st
 }
 
 FieldData read_field(hid_t dset, const std::string& name, const GridInfo& g,
-                     const std::string& path) {
+                     const std::string& path, bool with_data) {
   const std::string what = "cannot read dataset '" + name + "'";
   Handle space = checked(H5Dget_space(dset), path, what);
   const int rank = H5Sget_simple_extent_ndims(space.get());
@@ -109,6 +130,7 @@ FieldData read_field(hid_t dset, const std::string& name, const GridInfo& g,
   f.name = name;
   const size_t n = static_cast<size_t>(g.cells());
   if (rank == 3) {
+    if (!with_data) return f;
     f.data.resize(n);
     check(H5Dread(dset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, f.data.data()), path, what);
     return f;
@@ -119,6 +141,7 @@ FieldData read_field(hid_t dset, const std::string& name, const GridInfo& g,
   if (has_ncomp > 0) f.ncomp = static_cast<int>(read_scalar_attribute(dset, layout::kNcomp, path));
   if (f.ncomp < 1 || f.ncomp > layout::kVectorWidth)
     bad_layout(path, "dataset '" + name + "' has ncomp " + std::to_string(f.ncomp));
+  if (!with_data) return f;
   std::vector<double> padded(layout::kVectorWidth * n);
   check(H5Dread(dset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, padded.data()), path, what);
   // (k, j, i, comp) -> (comp, k, j, i), dropping the zero padding.
@@ -152,7 +175,9 @@ const FieldData* Snapshot::find(const std::string& name) const {
   return it == fields.end() ? nullptr : &*it;
 }
 
-Snapshot read_snapshot(const std::string& path) {
+namespace {
+
+Snapshot read_file(const std::string& path, bool with_data) {
   h5::ErrorSilencer quiet;
   Handle file = checked(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), path,
                         "cannot open HDF5 file");
@@ -165,15 +190,24 @@ Snapshot read_snapshot(const std::string& path) {
   s.step = read_int64_attribute(f, layout::kStep, path);
   for (const std::string& name : attribute_names(f, order.attributes, path)) {
     if (layout::is_reserved_attribute(name)) continue;
-    s.attributes.emplace_back(name, read_scalar_attribute(f, name, path));
+    if (auto text = read_text_attribute(f, name, path))
+      s.text_attributes.emplace_back(name, std::move(*text));
+    else
+      s.attributes.emplace_back(name, read_scalar_attribute(f, name, path));
   }
   for (const std::string& name : link_names(f, order.links, path)) {
     if (layout::is_coordinate_dataset(name)) continue;
     Handle obj = checked(H5Oopen(f, name.c_str(), H5P_DEFAULT), path, "cannot open '" + name + "'");
     if (H5Iget_type(obj.get()) != H5I_DATASET) continue;  // groups added by other tools
-    s.fields.push_back(read_field(obj.get(), name, s.grid, path));
+    s.fields.push_back(read_field(obj.get(), name, s.grid, path, with_data));
   }
   return s;
 }
+
+}  // namespace
+
+Snapshot read_snapshot(const std::string& path) { return read_file(path, true); }
+
+Snapshot read_snapshot_metadata(const std::string& path) { return read_file(path, false); }
 
 }  // namespace gf::io

@@ -44,6 +44,12 @@ void validate(const Snapshot& s, const std::string& path) {
             "attribute name '" + name + "' is empty or reserved");
     require(attrs.insert(name).second, path, "duplicate attribute '" + name + "'");
   }
+  for (const auto& [name, text] : s.text_attributes) {
+    require(!name.empty() && !layout::is_reserved_attribute(name), path,
+            "attribute name '" + name + "' is empty or reserved");
+    require(attrs.insert(name).second, path, "duplicate attribute '" + name + "'");
+    require(text.find('\0') == std::string::npos, path, "text attribute '" + name + "' contains a NUL");
+  }
 }
 
 void write_attribute(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type,
@@ -59,6 +65,19 @@ void write_attribute(hid_t loc, const std::string& name, hid_t file_type, hid_t 
 
 void write_double_attribute(hid_t loc, const std::string& name, double v, const std::string& path) {
   write_attribute(loc, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &v, 1, true, path);
+}
+
+void write_text_attribute(hid_t loc, const std::string& name, const std::string& text,
+                          const std::string& path) {
+  const std::string what = "cannot write attribute '" + name + "'";
+  Handle type = checked(H5Tcopy(H5T_C_S1), path, what);
+  check(H5Tset_size(type.get(), text.size() + 1), path, what);
+  check(H5Tset_strpad(type.get(), H5T_STR_NULLTERM), path, what);
+  Handle space = checked(H5Screate(H5S_SCALAR), path, what);
+  Handle attr = checked(H5Acreate2(loc, name.c_str(), type.get(), space.get(), H5P_DEFAULT,
+                                   H5P_DEFAULT), path, what);
+  check(H5Awrite(attr.get(), type.get(), text.c_str()), path, what);
+  if (!attr.close()) h5::fail(path, what);
 }
 
 void write_dataset(hid_t file, const std::string& name, int rank, const hsize_t* dims,
@@ -122,6 +141,7 @@ void write_file(const std::string& tmp, const Snapshot& s) {
   write_attribute(f, layout::kSpacing, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, spacing, 3, false, tmp);
   write_attribute(f, layout::kDims, H5T_STD_I64LE, H5T_NATIVE_LLONG, dims, 3, false, tmp);
   for (const auto& [name, value] : s.attributes) write_double_attribute(f, name, value, tmp);
+  for (const auto& [name, text] : s.text_attributes) write_text_attribute(f, name, text, tmp);
 
   write_coordinate(f, "x", g.nx, g.x0, g.dx, tmp);
   write_coordinate(f, "y", g.ny, g.y0, g.dy, tmp);

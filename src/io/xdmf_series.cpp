@@ -16,13 +16,17 @@ std::string XdmfSeries::path() const {
 }
 
 void XdmfSeries::add(const std::string& h5_filename_relative, const Snapshot& meta) {
+  add_without_writing(h5_filename_relative, meta);
+  write();
+}
+
+void XdmfSeries::add_without_writing(const std::string& h5_filename_relative, const Snapshot& meta) {
   entries_.erase(std::find_if(entries_.begin(), entries_.end(),
                               [&](const Entry& e) { return e.time >= meta.time; }),
                  entries_.end());
   Entry e{h5_filename_relative, meta.time, meta.step, meta.grid, {}};
   for (const FieldData& f : meta.fields) e.fields.emplace_back(f.name, f.ncomp);
   entries_.push_back(std::move(e));
-  write();
 }
 
 namespace {

@@ -20,6 +20,9 @@ class XdmfSeries {
   // used (grid, time, step, field names and ncomp; field data may be empty). A time not later than
   // the last entry first drops every entry at or after that time (a restart rewriting those times).
   void add(const std::string& h5_filename_relative, const Snapshot& meta);
+  // The same without rewriting the file: for listing a restarted run's earlier snapshots again,
+  // followed by one write().
+  void add_without_writing(const std::string& h5_filename_relative, const Snapshot& meta);
 
   // Writes the series file atomically. Throws gf::IoError.
   void write() const;

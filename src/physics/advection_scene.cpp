@@ -3,6 +3,8 @@
 #include "core/phase_timer.hpp"
 #include "kernels/advection.hpp"
 #include "physics/flux_divergence.hpp"
+#include "io/text_format.hpp"
+#include "physics/state_check.hpp"
 #include "physics/ssp_rk.hpp"
 
 namespace gf {
@@ -115,5 +117,24 @@ Real AdvectionScene::l1_error(int v) const {
 std::optional<ErrorNorms> AdvectionScene::error_vs_exact() const {
   return error_norms(interior_to_host(state_.grid, state_.U, 0), exact(0, state_.time));
 }
+
+}  // namespace gf
+
+namespace gf {
+
+std::optional<std::string> AdvectionScene::check_state() const {
+  const Array4 U = state_.U;
+  const Real tol = kBoundTolerance;
+  const auto out_of_bounds = KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    const Real Phi = U(0, k, j, i), phi = U(1, k, j, i);
+    return !(Phi >= -tol && Phi <= 1 + tol && phi >= -tol && phi <= Phi + tol);
+  };
+  const auto cell = first_cell_where("advection_check_bounds", state_.grid, out_of_bounds);
+  if (!cell) return std::nullopt;
+  return "bound 0 <= phi <= Phi <= 1 violated by more than " + io::format_double(tol) + " in " +
+         describe_cell(state_, *cell);
+}
+
+void AdvectionScene::refresh_ghosts() { fill_ghosts(state_.grid, bc_, parity_, state_.U); }
 
 }  // namespace gf

@@ -27,6 +27,11 @@ class AdvectionScene final : public Scene {
   std::vector<io::FieldData> output_fields() const override;
 
   std::optional<ErrorNorms> error_vs_exact() const override;  // of Phi
+  // 0 <= phi <= Phi <= 1 within kBoundTolerance: the limited scheme keeps both within their initial
+  // ranges (discrete maximum principle at this CFL), and the setup keeps those ranges apart.
+  std::optional<std::string> check_state() const override;
+  void refresh_ghosts() override;
+  static constexpr Real kBoundTolerance = 1e-10;
 
   // Exact cell averages of component v (0: Phi, 1: phi) at time t, interior cells, host (k, j, i).
   std::vector<double> exact(int v, Real t) const;

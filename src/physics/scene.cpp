@@ -2,8 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+
+#include "core/errors.hpp"
 
 namespace gf {
+
+void Scene::refresh_ghosts() {
+  throw InputError("this scene cannot be restored from a checkpoint (it does not implement refresh_ghosts)");
+}
 
 namespace {
 template <class View, class Get>
@@ -19,6 +26,40 @@ std::vector<double> gather(const Grid& grid, const View&, Get get) {
 
 std::vector<double> interior_to_host(const Grid& grid, const Array4& U, int v) {
   return gather(grid, U, KOKKOS_LAMBDA(int k, int j, int i) { return U(v, k, j, i); });
+}
+
+void host_to_interior(const Grid& grid, const std::vector<double>& values, const Array4& U, int v) {
+  if (values.size() != size_t(grid.cells())) throw std::logic_error("host_to_interior: wrong number of values");
+  Kokkos::View<const double***, Kokkos::LayoutRight, HostSpace, Kokkos::MemoryTraits<Kokkos::Unmanaged>> h(
+      values.data(), grid.nz, grid.ny, grid.nx);
+  Array3 tmp("interior_copy", grid.nz, grid.ny, grid.nx);
+  Kokkos::deep_copy(tmp, h);
+  const int gk = grid.ngz(), g = grid.ng;
+  par_for("host_to_interior", Box{0, grid.nz, 0, grid.ny, 0, grid.nx},
+          KOKKOS_LAMBDA(const int k, const int j, const int i) { U(v, k + gk, j + g, i + g) = tmp(k, j, i); });
+}
+
+io::GridInfo grid_info(const Grid& g) {
+  io::GridInfo gi;
+  gi.nx = g.nx;
+  gi.ny = g.ny;
+  gi.nz = g.nz;
+  gi.x0 = g.x0;
+  gi.y0 = g.y0;
+  gi.z0 = g.z0;
+  gi.dx = g.dx;
+  gi.dy = g.dy;
+  gi.dz = g.nz > 1 ? g.dz : g.dx;
+  return gi;
+}
+
+io::Snapshot snapshot_of(const Scene& scene) {
+  io::Snapshot snap;
+  snap.grid = grid_info(scene.state().grid);
+  snap.time = scene.state().time;
+  snap.step = scene.state().step;
+  snap.fields = scene.output_fields();
+  return snap;
 }
 
 std::vector<double> interior_to_host(const Grid& grid, const Array3& a) {

@@ -38,6 +38,17 @@ class Scene {
   // Scenes with an exact (or reference) solution report their error at the current time.
   virtual std::optional<ErrorNorms> error_vs_exact() const { return std::nullopt; }
 
+  // Scene-specific bounds on the state (e.g. 0 <= phi <= Phi <= Phimax beyond a tolerance), run by
+  // the time loop after every step besides its own non-finite check: empty if the state is
+  // acceptable, else what is violated and where (cell, values). Keep it one reduction.
+  virtual std::optional<std::string> check_state() const { return std::nullopt; }
+
+  // Called after the interior of state().U was overwritten (restart from a checkpoint, rollback
+  // to the last good state): refill the ghosts and anything else derived from U, so that the next
+  // advance() is bitwise the one the original run made. Scenes that cannot do this yet keep the
+  // default, which refuses (gf::InputError: a restart of such a scene is bad input).
+  virtual void refresh_ghosts();
+
   const State& state() const { return state_; }
   State& state() { return state_; }
 
@@ -47,6 +58,12 @@ class Scene {
 
 // Copies component v of an Array4 (interior cells only) to a host vector in (k, j, i) order.
 std::vector<double> interior_to_host(const Grid& grid, const Array4& U, int v);
+// The inverse: host values in (k, j, i) order (grid.cells() of them) into component v's interior.
+void host_to_interior(const Grid& grid, const std::vector<double>& values, const Array4& U, int v);
+// The interior grid as the output layer describes it (2D: one layer with dz = dx).
+io::GridInfo grid_info(const Grid& grid);
+// The scene's output fields at its current time and step, ready for io::write_snapshot.
+io::Snapshot snapshot_of(const Scene& scene);
 // Mean, RMS and max of |numerical - exact| over equally sized cells.
 ErrorNorms error_norms(const std::vector<double>& numerical, const std::vector<double>& exact);
 // Copies an Array3 (with ghosts) interior to host in (k, j, i) order.

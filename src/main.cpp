@@ -7,33 +7,81 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 
 #include "core/errors.hpp"
 #include "core/phase_timer.hpp"
 #include "core/runtime_info.hpp"
 #include "io/atomic_file.hpp"
+#include "physics/checkpoint.hpp"
 #include "scenes/registry.hpp"
 #include "verify/convergence.hpp"
 
 namespace {
 
-int run_command(const std::string& case_file, const std::vector<std::string>& sets, const std::string& out) {
-  // Everything that can be wrong with the input is found before a folder is made or a kernel runs.
-  gf::LoadedCase lc = gf::load_case(case_file, sets);
-  auto scene = lc.scene->build(lc.params);
-  gf::RunControl ctl = gf::run_control_from(lc.params, out);
+// A case file (plus --set) or a checkpoint's embedded case (plus --set), validated, with the scene built
+// and, on restart, its state restored: everything that can be wrong with the input is found here,
+// before a folder is made or a step is taken.
+struct PreparedRun {
+  std::unique_ptr<gf::Scene> scene;
+  std::string scene_name;
+  gf::RunControl control;
+  std::string case_toml;
+};
+
+PreparedRun prepare_run(const std::string& case_file, const std::vector<std::string>& sets, const std::string& out,
+                        const std::string& restart) {
+  if (case_file.empty() == restart.empty())
+    throw gf::InputError(case_file.empty() ? "granflow run: give a case file or --restart CHECKPOINT"
+                                           : "granflow run: give either a case file or --restart CHECKPOINT, not both");
+  PreparedRun r;
+  if (restart.empty()) {
+    gf::LoadedCase lc = gf::load_case(case_file, sets);
+    r.scene = lc.scene->build(lc.params);
+    r.scene_name = lc.scene->name;
+    r.control = gf::run_control_from(lc.params, out);
+    r.case_toml = lc.params.to_toml();
+    return r;
+  }
+  gf::Checkpoint ck;
+  try {
+    ck = gf::read_checkpoint(restart);
+  } catch (const gf::IoError& e) {
+    throw gf::InputError("--restart " + restart + ": " + e.what());
+  }
+  gf::LoadedCase lc = gf::load_case_text(ck.case_toml, restart + " (embedded case)", sets);
+  r.scene = lc.scene->build(lc.params);
+  r.scene_name = lc.scene->name;
+  gf::restore_checkpoint(*r.scene, ck, "--restart " + restart);
+  // By default a restart continues in the folder the checkpoint is in.
+  const std::string dir = std::filesystem::path(restart).parent_path().string();
+  r.control = gf::run_control_from(lc.params, out.empty() ? (dir.empty() ? std::string(".") : dir) : out);
+  r.control.resume = ck.loop;
+  r.case_toml = lc.params.to_toml();
+  return r;
+}
+
+int run_command(const std::string& case_file, const std::vector<std::string>& sets, const std::string& out,
+                const std::string& restart) {
+  PreparedRun r = prepare_run(case_file, sets, out, restart);
+  const gf::RunControl& ctl = r.control;
+  gf::Scene& scene = *r.scene;
   if (ctl.write_output) {
     std::error_code ec;
     std::filesystem::create_directories(ctl.out_dir, ec);
     if (ec) throw gf::IoError("cannot create output folder '" + ctl.out_dir + "': " + ec.message());
-    gf::io::write_text_atomic(ctl.out_dir + "/run.toml", lc.params.to_toml());
+    if (!std::filesystem::is_directory(ctl.out_dir))
+      throw gf::IoError("cannot use output folder '" + ctl.out_dir + "': it exists and is not a folder");
+    gf::io::write_text_atomic(ctl.out_dir + "/run.toml", r.case_toml);
   }
-  std::cerr << "granflow: " << lc.scene->name << " on " << scene->state().grid.nx << "x" << scene->state().grid.ny
+  std::cerr << "granflow: " << r.scene_name << " on " << scene.state().grid.nx << "x" << scene.state().grid.ny
             << " cells, " << gf::ExecSpace::name() << " x" << gf::ExecSpace().concurrency() << ", output "
-            << (ctl.write_output ? ctl.out_dir : std::string("off")) << "\n";
-  const gf::RunSummary s = gf::run_scene(*scene, ctl);
+            << (ctl.write_output ? ctl.out_dir : std::string("off"));
+  if (ctl.resume) std::cerr << ", restarted at t = " << scene.state().time << " s, step " << scene.state().step;
+  std::cerr << "\n";
+  const gf::RunSummary s = gf::run_scene(scene, ctl);
   std::printf("finished: t = %.6g s, %lld steps, %.2f s wall, %.3e cell-updates/s, %d snapshots\n",
-              scene->state().time, s.steps, s.wall_seconds, s.cell_updates_per_second, s.snapshots);
+              scene.state().time, s.steps, s.wall_seconds, s.cell_updates_per_second, s.snapshots);
   std::printf("mass: %.15e -> %.15e (rel. change %.2e)\n", s.initial.total_mass, s.final.total_mass,
               s.initial.total_mass != 0 ? (s.final.total_mass - s.initial.total_mass) / s.initial.total_mass : 0.0);
   std::printf("wall time by phase:\n");
@@ -67,12 +115,14 @@ int verify_command(const gf::VerifyOptions& opt_in) {
 int main(int argc, char** argv) {
   CLI::App app{"granflow: finite-volume solver for dry granular flows of two particle sizes with segregation"};
   app.require_subcommand(1);
-  std::string case_file, out;
+  std::string case_file, out, restart;
   std::vector<std::string> sets;
-  auto* run = app.add_subcommand("run", "run a case file");
-  run->add_option("case", case_file, "case file (TOML)")->required();
+  auto* run = app.add_subcommand("run", "run a case file, or continue a run from its checkpoint");
+  run->add_option("case", case_file, "case file (TOML)");
+  run->add_option("--restart", restart,
+                  "continue from a checkpoint (<case>_checkpoint.h5) with its embedded case and --set overrides");
   run->add_option("--set", sets, "override a case parameter: section.key=value (repeatable)");
-  run->add_option("--out", out, "output folder (default out/<case name>)");
+  run->add_option("--out", out, "output folder (default out/<case name>; on restart the checkpoint's folder)");
   gf::VerifyOptions vopt;
   auto* verify = app.add_subcommand("verify", "convergence study of a verification case against its exact solution");
   verify->add_option("name", vopt.name, "case name (cases/<name>.toml)")->required();
@@ -97,7 +147,7 @@ int main(int argc, char** argv) {
       gf::print_runtime_info(std::cout);
       return gf::kExitOk;
     }
-    if (*run) return run_command(case_file, sets, out);
+    if (*run) return run_command(case_file, sets, out, restart);
     if (*verify) return verify_command(vopt);
   } catch (const gf::InputError& e) {
     std::cerr << "granflow: error: " << e.what() << "\n";

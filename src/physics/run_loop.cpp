@@ -12,31 +12,29 @@
 #include "core/phase_timer.hpp"
 #include "io/history.hpp"
 #include "io/snapshot.hpp"
+#include "io/text_format.hpp"
 #include "io/xdmf_series.hpp"
+#include "physics/state_check.hpp"
 
 namespace gf {
 
 namespace {
-
-io::GridInfo grid_info(const Grid& g) {
-  io::GridInfo gi;
-  gi.nx = g.nx;
-  gi.ny = g.ny;
-  gi.nz = g.nz;
-  gi.x0 = g.x0;
-  gi.y0 = g.y0;
-  gi.z0 = g.z0;
-  gi.dx = g.dx;
-  gi.dy = g.dy;
-  gi.dz = g.nz > 1 ? g.dz : g.dx;
-  return gi;
-}
 
 std::vector<std::string> history_columns(const Scene& scene) {
   std::vector<std::string> c = {"time", "step", "dt", "total_mass", "total_small_mass", "kinetic_energy", "max_T",
                                 "wall_s"};
   for (const auto& e : scene.extra_columns()) c.push_back(e);
   return c;
+}
+
+std::string snapshot_name(const std::string& case_name, int index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "_%04d.h5", index);
+  return case_name + name;
+}
+
+std::string when(const State& st) {
+  return "t = " + io::format_double(st.time) + " s, step " + std::to_string(st.step);
 }
 
 class Progress {
@@ -59,7 +57,22 @@ class Progress {
   double last_ = -1e30;
 };
 
+// Lists the snapshots a restarted run wrote before its checkpoint again (those still in the folder).
+void relist_earlier_snapshots(io::XdmfSeries& xdmf, const RunControl& ctl, int count) {
+  for (int n = 0; n < count; ++n) {
+    const std::string file = snapshot_name(ctl.case_name, n);
+    const std::string path = ctl.out_dir + "/" + file;
+    if (!std::filesystem::exists(path)) continue;  // a restart into another folder
+    xdmf.add_without_writing(file, io::read_snapshot_metadata(path));
+  }
+  if (count > 0) xdmf.write();
+}
+
 }  // namespace
+
+std::string failed_last_good_path(const RunControl& ctl) {
+  return ctl.out_dir + "/" + ctl.case_name + "_failed_last_good.h5";
+}
 
 RunSummary run_scene(Scene& scene, const RunControl& ctl) {
   RunSummary sum;
@@ -67,62 +80,124 @@ RunSummary run_scene(Scene& scene, const RunControl& ctl) {
   auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   State& st = scene.state();
   const Grid& grid = st.grid;
+  const double eps_t = 1e-12 * (ctl.t_end > 0 ? ctl.t_end : 1);
+
+  LoopState loop;
+  if (ctl.resume) {
+    loop = *ctl.resume;
+  } else {
+    loop.next_output = ctl.output_interval > 0 ? st.time + ctl.output_interval : ctl.t_end;
+    loop.next_checkpoint = ctl.checkpoint_interval > 0 ? st.time + ctl.checkpoint_interval : ctl.t_end;
+    loop.initial = scene.diagnostics();
+  }
+  sum.initial = loop.initial;
 
   std::unique_ptr<io::XdmfSeries> xdmf;
   std::unique_ptr<io::History> history;
-  int snap_index = 0;
-  long long last_written_step = -1;
   auto write_output = [&](double dt) {
-    if (!ctl.write_output || last_written_step == st.step) return;
-    last_written_step = st.step;
+    if (!ctl.write_output || loop.last_written_step == st.step) return;
     ScopedPhase phase("output");
     const Diagnostics d = scene.diagnostics();
     std::vector<double> row = {st.time, double(st.step), dt, d.total_mass, d.total_small, d.kinetic_energy, d.max_T,
                                wall()};
     for (double v : scene.extra_values()) row.push_back(v);
-    history->row(row);
-    io::Snapshot snap;
-    snap.grid = grid_info(grid);
-    snap.time = st.time;
-    snap.step = st.step;
-    snap.fields = scene.output_fields();
-    char name[64];
-    std::snprintf(name, sizeof name, "_%04d.h5", snap_index++);
-    const std::string file = ctl.case_name + name;
+    const io::Snapshot snap = snapshot_of(scene);
+    const std::string file = snapshot_name(ctl.case_name, loop.snapshot_index);
     io::write_snapshot(ctl.out_dir + "/" + file, snap);
     xdmf->add(file, snap);
+    history->row(row);
+    ++loop.snapshot_index;
+    loop.last_written_step = st.step;
     ++sum.snapshots;
+  };
+  auto write_checkpoint_now = [&] {
+    if (!ctl.write_output) return;
+    ScopedPhase phase("checkpoint");
+    write_checkpoint(checkpoint_path(ctl.out_dir, ctl.case_name), scene, loop, ctl.case_toml);
+  };
+
+  // The state before the step in progress, kept on the device (one copy per step) so that a step
+  // that goes bad can still leave its last good state behind. Only worth it when output is on.
+  Array4 U_good;
+  double good_time = st.time;
+  long long good_step = st.step;
+  if (ctl.write_output)
+    U_good = Array4("U_last_good", st.layout.nvar(), grid.nk(), grid.nj(), grid.ni());
+  bool have_good = false;  // the initial (or restored) state passed its check
+  bool in_step = false;
+  // Rolls the scene back to the last good state (when a step was in progress), writes it, and
+  // returns the error to throw.
+  auto failure = [&](const std::string& what) {
+    std::string text = "state went bad at " + when(st) + ": " + what;
+    if (!have_good) return NumericalError(text + " (the initial state: there is no good state to write)");
+    if (!ctl.write_output) return NumericalError(text + " (output off: last good state not written)");
+    if (in_step) {
+      Kokkos::deep_copy(st.U, U_good);
+      st.time = good_time;
+      st.step = good_step;
+    }
+    try {
+      if (in_step) scene.refresh_ghosts();
+      const std::string path = failed_last_good_path(ctl);
+      io::write_snapshot(path, snapshot_of(scene));
+      text += "; last good state (" + when(st) + ") written to " + path;
+    } catch (const std::exception& e) {
+      text += std::string("; the last good state could not be written: ") + e.what();
+    }
+    return NumericalError(text);
+  };
+  auto check = [&] {
+    if (auto bad = find_non_finite(st)) throw failure(*bad);
+    if (auto bad = scene.check_state()) throw failure(*bad);
   };
 
   if (ctl.write_output) {
     xdmf = std::make_unique<io::XdmfSeries>(ctl.out_dir, ctl.case_name);
-    history = std::make_unique<io::History>(ctl.out_dir + "/history.csv", history_columns(scene));
+    std::optional<double> resume_time;
+    if (ctl.resume) resume_time = st.time;
+    history = std::make_unique<io::History>(ctl.out_dir + "/history.csv", history_columns(scene), resume_time);
+    if (ctl.resume) relist_earlier_snapshots(*xdmf, ctl, loop.snapshot_index);
   }
-  sum.initial = scene.diagnostics();
-  write_output(0);
+  check();
+  have_good = true;
+  if (!ctl.resume) write_output(0);  // a restart continues the series: its state was written or will be
 
   Progress progress(ctl.progress);
-  double next_out = ctl.output_interval > 0 ? st.time + ctl.output_interval : ctl.t_end;
-  double dt = 0;
-  const double eps_t = 1e-12 * (ctl.t_end > 0 ? ctl.t_end : 1);
-  while (st.time < ctl.t_end - eps_t && (ctl.max_steps < 0 || sum.steps < ctl.max_steps)) {
+  double dt = loop.last_dt;
+  while (st.time < ctl.t_end - eps_t && (ctl.max_steps < 0 || st.step < ctl.max_steps)) {
     dt = std::min(scene.stable_dt(), ctl.dt_max);
-    if (!(dt > 0) || !std::isfinite(dt))
-      throw NumericalError("time step collapsed to " + std::to_string(dt) + " s at t = " + std::to_string(st.time) +
-                           " s, step " + std::to_string(st.step));
+    if (!(dt > 0) || !std::isfinite(dt)) throw failure("time step collapsed to " + io::format_double(dt) + " s");
     // Land exactly on output times and the end time; avoid a sliver step just before them.
-    const double target = std::min(next_out, ctl.t_end);
+    const double target = std::min(loop.next_output, ctl.t_end);
     if (st.time + dt > target - 1e-3 * dt) dt = target - st.time;
-    scene.advance(dt);
+    if (ctl.write_output) {
+      Kokkos::deep_copy(U_good, st.U);
+      good_time = st.time;
+      good_step = st.step;
+    }
+    in_step = true;
+    try {
+      scene.advance(dt);
+    } catch (const NumericalError& e) {  // e.g. an implicit solver that did not converge
+      throw failure(e.what());
+    }
+    check();
+    in_step = false;
     ++sum.steps;
-    if (st.time >= next_out - eps_t) {
+    loop.last_dt = dt;
+    if (st.time >= loop.next_output - eps_t) {
       write_output(dt);
-      next_out = std::min(next_out + (ctl.output_interval > 0 ? ctl.output_interval : ctl.t_end), ctl.t_end);
-      if (next_out <= st.time + eps_t) next_out = ctl.t_end;
+      loop.next_output = std::min(loop.next_output + (ctl.output_interval > 0 ? ctl.output_interval : ctl.t_end), ctl.t_end);
+      if (loop.next_output <= st.time + eps_t) loop.next_output = ctl.t_end;
+    }
+    if (ctl.checkpoint_interval > 0 && st.time >= loop.next_checkpoint - eps_t) {
+      while (loop.next_checkpoint <= st.time + eps_t) loop.next_checkpoint += ctl.checkpoint_interval;
+      write_checkpoint_now();
     }
     progress.show(st.time, ctl.t_end, st.step, dt, wall(), false);
   }
   write_output(dt);  // the final state is always kept (a no-op if this step was just written)
+  write_checkpoint_now();  // so a finished or step-limited run can be continued
   progress.show(st.time, ctl.t_end, st.step, dt, wall(), true);
   sum.final = scene.diagnostics();
   sum.wall_seconds = wall();

@@ -37,6 +37,9 @@ void declare_common(config::Schema& s, const std::string& scene) {
   s.real("time.dt_max", 1e30, "upper bound on the time step [s]; the stable step always limits it").positive();
   s.integer("time.max_steps", -1, "stop after this many steps (-1: no limit)").min(-1);
   s.real("output.interval", 0.0, "simulated time between snapshots [s] (0: initial and final only)").min(0.0);
+  s.real("output.checkpoint_interval", 0.0,
+         "simulated time between checkpoints <name>_checkpoint.h5 [s] (0: only at the end); "
+         "granflow run --restart continues from one").min(0.0);
   s.boolean("output.enabled", true, "write snapshots, XDMF and history");
   s.integer("verify.levels", 3, "default number of resolutions for granflow verify").min(2).max(8);
 }
@@ -62,12 +65,16 @@ RunControl run_control_from(const config::Params& p, const std::string& out_over
   c.dt_max = p.real("time.dt_max");
   c.max_steps = p.integer("time.max_steps");
   c.output_interval = p.real("output.interval");
+  c.checkpoint_interval = p.real("output.checkpoint_interval");
   c.write_output = p.boolean("output.enabled");
+  if (!c.write_output && c.checkpoint_interval > 0)
+    p.fail("output.checkpoint_interval", "checkpoints need output.enabled = true");
+  c.case_toml = p.to_toml();
   return c;
 }
 
-LoadedCase load_case(const std::string& path, const std::vector<std::string>& overrides) {
-  const config::RawCase raw = config::RawCase::from_file(path, overrides);
+namespace {
+LoadedCase load_raw(const config::RawCase& raw, const std::string& path) {
   const std::string scene_name = raw.get_string("case.scene", "");
   if (scene_name.empty()) throw InputError(path + ": case.scene: missing (the scene this case runs)");
   const SceneDef& def = find_scene(scene_name, config::Position{path, 0, 0});
@@ -75,6 +82,16 @@ LoadedCase load_case(const std::string& path, const std::vector<std::string>& ov
   declare_common(schema, scene_name);
   def.declare(schema);
   return {&def, config::Params::validate(schema, raw)};
+}
+}  // namespace
+
+LoadedCase load_case(const std::string& path, const std::vector<std::string>& overrides) {
+  return load_raw(config::RawCase::from_file(path, overrides), path);
+}
+
+LoadedCase load_case_text(const std::string& toml_text, const std::string& source_name,
+                          const std::vector<std::string>& overrides) {
+  return load_raw(config::RawCase::from_string(toml_text, source_name, overrides), source_name);
 }
 
 }  // namespace gf

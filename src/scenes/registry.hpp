@@ -33,5 +33,8 @@ struct LoadedCase {
   config::Params params;
 };
 LoadedCase load_case(const std::string& path, const std::vector<std::string>& overrides);
+// The same from case text (a checkpoint's embedded case); source_name appears in error positions.
+LoadedCase load_case_text(const std::string& toml_text, const std::string& source_name,
+                          const std::vector<std::string>& overrides);
 
 }  // namespace gf

@@ -31,6 +31,7 @@ std::vector<ConvergenceRow> run_convergence(const VerifyOptions& opt) {
     ov.push_back("grid.nx=" + std::to_string(nx));
     ov.push_back("grid.ny=" + std::to_string(ny));
     ov.push_back("output.enabled=false");
+    ov.push_back("output.checkpoint_interval=0.0");
     const LoadedCase lc = load_case(file, ov);
     auto scene = lc.scene->build(lc.params);
     RunControl ctl = run_control_from(lc.params, "");

@@ -266,14 +266,14 @@ TEST_F(IoTest, FailedWriteKeepsPreviousSnapshotIntact) {
   const std::string path = file("snap.h5");
   const Snapshot old_snapshot = make_snapshot(3, 3, 1, 0.5, 5);
   gf::io::write_snapshot(path, old_snapshot);
-  fs::create_directory(path + ".tmp");  // HDF5 cannot create its temporary file
+  fs::create_directory(path + ".tmp");  // the temporary file cannot be created
   try {
     gf::io::write_snapshot(path, make_snapshot(3, 3, 1, 0.75, 6));
     FAIL() << "expected gf::IoError";
   } catch (const gf::IoError& e) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find(path), std::string::npos) << msg;
-    EXPECT_NE(msg.find("H5F"), std::string::npos) << msg;  // the HDF5 cause is named
+    EXPECT_NE(msg.find("Is a directory"), std::string::npos) << msg;  // the system's reason is named
   }
   EXPECT_TRUE(fs::is_directory(path + ".tmp"));  // not ours to delete
   const Snapshot r = gf::io::read_snapshot(path);

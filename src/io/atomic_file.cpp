@@ -41,10 +41,14 @@ void commit_tmp_file(const std::string& tmp, const std::string& path) {
 }
 
 void write_text_atomic(const std::string& path, const std::string& text) {
+  write_bytes_atomic(path, text.data(), text.size());
+}
+
+void write_bytes_atomic(const std::string& path, const void* data, std::size_t size) {
   const std::string tmp = tmp_path_for(path);
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw gf::IoError("cannot create " + tmp + " (for " + path + "): " + errno_text());
-  const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  const bool written = std::fwrite(data, 1, size, f) == size;
   const bool flushed = std::fflush(f) == 0;
   const int saved = errno;
   const bool closed = std::fclose(f) == 0;

@@ -1,5 +1,6 @@
 #include <cmath>
 #include <set>
+#include <vector>
 
 #include "core/errors.hpp"
 #include "io/atomic_file.hpp"
@@ -119,14 +120,18 @@ void write_coordinate(hid_t file, const char* name, int n, double lo, double h,
   write_dataset(file, name, 1, dims, centres.data(), path);
 }
 
-// Writes the whole file at `tmp`; every handle is closed when this returns or throws.
-void write_file(const std::string& tmp, const Snapshot& s) {
+// The whole file built in memory (HDF5's core driver, no backing store) and returned as bytes, so
+// that every disk error happens in our own write (plain errno) and never leaves HDF5 holding a
+// half-written file it tries to flush again at exit. Every handle is closed on return or throw.
+std::vector<unsigned char> file_image(const std::string& tmp, const Snapshot& s) {
+  Handle fapl = checked(H5Pcreate(H5P_FILE_ACCESS), tmp, "cannot create property list");
+  check(H5Pset_fapl_core(fapl.get(), 1 << 20, 0), tmp, "cannot select the in-memory driver");
   // Track creation order so read_snapshot returns fields and attributes in the order written.
   Handle fcpl = checked(H5Pcreate(H5P_FILE_CREATE), tmp, "cannot create property list");
   const unsigned order = H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED;
   check(H5Pset_link_creation_order(fcpl.get(), order), tmp, "cannot set link order");
   check(H5Pset_attr_creation_order(fcpl.get(), order), tmp, "cannot set attribute order");
-  Handle file = checked(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT), tmp,
+  Handle file = checked(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), tmp,
                         "cannot create HDF5 file");
   const hid_t f = file.get();
   const GridInfo& g = s.grid;
@@ -149,7 +154,12 @@ void write_file(const std::string& tmp, const Snapshot& s) {
   for (const FieldData& field : s.fields) write_field(f, field, g, tmp);
 
   check(H5Fflush(f, H5F_SCOPE_GLOBAL), tmp, "cannot flush HDF5 file");
+  const ssize_t size = H5Fget_file_image(f, nullptr, 0);
+  if (size <= 0) h5::fail(tmp, "cannot size the HDF5 file image");
+  std::vector<unsigned char> image(static_cast<size_t>(size));
+  if (H5Fget_file_image(f, image.data(), image.size()) != size) h5::fail(tmp, "cannot copy the HDF5 file image");
   if (!file.close()) h5::fail(tmp, "cannot close HDF5 file");
+  return image;
 }
 
 }  // namespace
@@ -157,17 +167,13 @@ void write_file(const std::string& tmp, const Snapshot& s) {
 void write_snapshot(const std::string& path, const Snapshot& snapshot) {
   validate(snapshot, path);
   h5::ErrorSilencer quiet;
-  const std::string tmp = tmp_path_for(path);
+  std::vector<unsigned char> image;
   try {
-    write_file(tmp, snapshot);
+    image = file_image(tmp_path_for(path), snapshot);
   } catch (const gf::IoError& e) {
-    remove_file_quietly(tmp);
     throw gf::IoError(std::string(e.what()) + " [writing " + path + "]");
-  } catch (...) {
-    remove_file_quietly(tmp);
-    throw;
   }
-  commit_tmp_file(tmp, path);
+  write_bytes_atomic(path, image.data(), image.size());  // tmp + fsync + rename
 }
 
 }  // namespace gf::io

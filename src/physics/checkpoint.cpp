@@ -1,6 +1,7 @@
 #include "physics/checkpoint.hpp"
 
 #include "core/errors.hpp"
+#include "io/text_format.hpp"
 
 namespace gf {
 
@@ -30,13 +31,20 @@ double attribute(const io::Snapshot& s, const std::string& name, const std::stri
   throw IoError(path + " is not a granflow checkpoint: attribute '" + name + "' missing");
 }
 
-bool same_grid(const io::GridInfo& a, const io::GridInfo& b) {
-  return a.nx == b.nx && a.ny == b.ny && a.nz == b.nz && a.x0 == b.x0 && a.y0 == b.y0 && a.z0 == b.z0 &&
-         a.dx == b.dx && a.dy == b.dy && a.dz == b.dz;
-}
-
-std::string dims_text(const io::GridInfo& g) {
-  return std::to_string(g.nx) + "x" + std::to_string(g.ny) + "x" + std::to_string(g.nz);
+// Which grid quantities differ between the case (a) and the checkpoint (b), by their case keys.
+std::string grid_differences(const io::GridInfo& a, const io::GridInfo& b) {
+  std::string d;
+  auto differ = [&](bool same, const std::string& what, const std::string& va, const std::string& vb) {
+    if (!same) d += (d.empty() ? "" : "; ") + what + " is " + va + " in the case but " + vb + " in the checkpoint";
+  };
+  differ(a.nx == b.nx, "grid.nx", std::to_string(a.nx), std::to_string(b.nx));
+  differ(a.ny == b.ny, "grid.ny", std::to_string(a.ny), std::to_string(b.ny));
+  differ(a.nz == b.nz, "nz", std::to_string(a.nz), std::to_string(b.nz));
+  differ(a.x0 == b.x0 && a.y0 == b.y0 && a.z0 == b.z0, "the origin (grid.x0, grid.y0)",
+         io::format_double(a.x0) + ", " + io::format_double(a.y0), io::format_double(b.x0) + ", " + io::format_double(b.y0));
+  differ(a.dx == b.dx && a.dy == b.dy && a.dz == b.dz, "the spacing (grid.lx / grid.nx, grid.ly / grid.ny)",
+         io::format_double(a.dx) + ", " + io::format_double(a.dy), io::format_double(b.dx) + ", " + io::format_double(b.dy));
+  return d;
 }
 
 }  // namespace
@@ -97,9 +105,8 @@ Checkpoint read_checkpoint(const std::string& path) {
 void restore_checkpoint(Scene& scene, const Checkpoint& c, const std::string& source) {
   State& st = scene.state();
   const io::GridInfo g = grid_info(st.grid);
-  if (!same_grid(g, c.grid))
-    throw InputError(source + ": the checkpoint's grid (" + dims_text(c.grid) + " cells) differs from the case's (" +
-                     dims_text(g) + " cells): grid.* must not be changed on restart");
+  const std::string diff = grid_differences(g, c.grid);
+  if (!diff.empty()) throw InputError(source + ": the grid must not change on restart: " + diff);
   const auto& fields = st.layout.fields();
   bool same_fields = fields.size() == c.conserved.size();
   for (size_t n = 0; same_fields && n < fields.size(); ++n)

@@ -1,14 +1,53 @@
 #!/usr/bin/env bash
-# The test command: sets everything up on a fresh Debian bookworm machine, builds with warnings as
-# errors, runs the GoogleTest suite through CTest on 2 OpenMP threads, then smoke-runs the benchmarks.
+# The test command: sets everything up on a fresh Debian bookworm machine, then
+#   1. main    builds with warnings as errors, runs the GoogleTest suite through CTest on 2 OpenMP
+#              threads, smoke-runs the benchmarks;
+#   2. asan    builds the tests again with AddressSanitizer + UndefinedBehaviorSanitizer
+#              (build-asan/, RelWithDebInfo) and runs them; any report fails the run;
+#   3. fuzz    builds the libFuzzer target of the case-file layer with clang (build-fuzz/) and fuzzes
+#              it for GRANFLOW_FUZZ_SECONDS (default 60) through CTest; any finding fails the run.
+# GRANFLOW_TEST_SECTIONS="main asan fuzz" (the default) picks sections; asan and fuzz expect the
+# setup that main does (scripts/setup.sh) to have been done.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 export OMP_NUM_THREADS="${OMP_NUM_THREADS:-2}" OMP_PROC_BIND="${OMP_PROC_BIND:-false}"
-GRANFLOW_BUILD_DIR="$here/build" bash "$here/scripts/build.sh" -DGRANFLOW_WERROR=ON
-cd "$here/build"
-ctest --output-on-failure --timeout 900
-if [ -x perf/granflow_bench ]; then
-  echo "[test] benchmark smoke run (tiny sizes, not a timing)"
-  GRANFLOW_BENCH_SMOKE=1 ./perf/granflow_bench --benchmark_min_time=0.001 --benchmark_filter='/(16|32)(/|$)' >/dev/null
-  echo "[test] benchmark smoke run passed"
+sections="${GRANFLOW_TEST_SECTIONS:-main asan fuzz}"
+jobs=$(nproc)
+section() { echo; echo "==== [test] $* ===="; }
+wants() { case " $sections " in *" $1 "*) return 0 ;; *) return 1 ;; esac; }
+
+if wants main; then
+  section "1/3 build (warnings as errors) and unit, verification and robustness tests"
+  GRANFLOW_BUILD_DIR="$here/build" bash "$here/scripts/build.sh" -DGRANFLOW_WERROR=ON
+  (cd "$here/build" && ctest --output-on-failure --timeout 900)
+  if [ -x "$here/build/perf/granflow_bench" ]; then
+    echo "[test] benchmark smoke run (tiny sizes, not a timing)"
+    (cd "$here/build" && GRANFLOW_BENCH_SMOKE=1 ./perf/granflow_bench --benchmark_min_time=0.001 \
+      --benchmark_filter='/(16|32)(/|$)' >/dev/null)
+    echo "[test] benchmark smoke run passed"
+  fi
 fi
+
+if wants asan; then
+  section "2/3 tests under AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/)"
+  # Kokkos and HDF5 are not instrumented; that is fine for finding our own bugs. Leak checking is
+  # off: the OpenMP runtime and HDF5 keep allocations until exit that LeakSanitizer reports.
+  mkdir -p "$here/build-asan"
+  cmake -S "$here" -B "$here/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRANFLOW_SANITIZE=ON \
+    -DGRANFLOW_WERROR=ON -DGRANFLOW_BUILD_PERF=OFF >"$here/build-asan/configure.log" 2>&1 ||
+    { cat "$here/build-asan/configure.log"; exit 1; }
+  cmake --build "$here/build-asan" -j"$jobs"
+  (cd "$here/build-asan" &&
+    ASAN_OPTIONS="detect_leaks=0" UBSAN_OPTIONS="print_stacktrace=1" ctest --output-on-failure --timeout 900)
+fi
+
+if wants fuzz; then
+  section "3/3 libFuzzer on the case-file parser and --set (clang, build-fuzz/, ${GRANFLOW_FUZZ_SECONDS:-60} s)"
+  mkdir -p "$here/build-fuzz"
+  CC=clang CXX=clang++ cmake -S "$here" -B "$here/build-fuzz" -DGRANFLOW_FUZZ=ON -DGRANFLOW_BUILD_TESTS=OFF \
+    -DGRANFLOW_BUILD_PERF=OFF -DGRANFLOW_WERROR=ON -DGRANFLOW_FUZZ_SECONDS="${GRANFLOW_FUZZ_SECONDS:-60}" \
+    >"$here/build-fuzz/configure.log" 2>&1 || { cat "$here/build-fuzz/configure.log"; exit 1; }
+  cmake --build "$here/build-fuzz" --target fuzz_config -j"$jobs"
+  (cd "$here/build-fuzz" && ctest --output-on-failure)
+fi
+section "all requested sections passed: $sections"

@@ -135,9 +135,13 @@ RunSummary run_scene(Scene& scene, const RunControl& ctl) {
       Kokkos::deep_copy(st.U, U_good);
       st.time = good_time;
       st.step = good_step;
+      try {
+        scene.refresh_ghosts();
+      } catch (const std::exception&) {
+        // A scene without refresh_ghosts still writes its interior, which is what was restored.
+      }
     }
     try {
-      if (in_step) scene.refresh_ghosts();
       const std::string path = failed_last_good_path(ctl);
       io::write_snapshot(path, snapshot_of(scene));
       text += "; last good state (" + when(st) + ") written to " + path;

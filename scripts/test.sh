@@ -30,15 +30,15 @@ fi
 
 if wants asan; then
   section "2/3 tests under AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/)"
-  # Kokkos and HDF5 are not instrumented; that is fine for finding our own bugs. Leak checking is
-  # off: the OpenMP runtime and HDF5 keep allocations until exit that LeakSanitizer reports.
+  # Kokkos and HDF5 are not instrumented; that is fine for finding our own bugs. LeakSanitizer stays
+  # on (the suite is leak-free); UBSan does not recover (-fno-sanitize-recover), so a report fails.
   mkdir -p "$here/build-asan"
   cmake -S "$here" -B "$here/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRANFLOW_SANITIZE=ON \
     -DGRANFLOW_WERROR=ON -DGRANFLOW_BUILD_PERF=OFF >"$here/build-asan/configure.log" 2>&1 ||
     { cat "$here/build-asan/configure.log"; exit 1; }
   cmake --build "$here/build-asan" -j"$jobs"
   (cd "$here/build-asan" &&
-    ASAN_OPTIONS="detect_leaks=0" UBSAN_OPTIONS="print_stacktrace=1" ctest --output-on-failure --timeout 900)
+    UBSAN_OPTIONS="print_stacktrace=1" ctest --output-on-failure --timeout 900)
 fi
 
 if wants fuzz; then

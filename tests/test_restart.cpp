@@ -162,3 +162,26 @@ TEST_F(RestartTest, RestartRejectsAChangedGridAndMissingCheckpointAsBadInput) {
   EXPECT_NE(r.err.find("not a granflow checkpoint"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(other));
 }
+
+TEST_F(RestartTest, FinishedRunContinuesToALaterEndTimeWithoutAZeroStep) {
+  const std::string c = write_case("adv.toml", small_advection_case());
+  const fs::path out = dir_ / "out";
+  ASSERT_EQ(run_granflow({"run", c, "--out", out.string(), "--set", "time.t_end=0.2"}, dir_).exit_code, 0);
+  const RunResult r =
+      run_granflow({"run", "--restart", (out / "adv_checkpoint.h5").string(), "--set", "time.t_end=0.4"}, dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const gf::Checkpoint k = gf::read_checkpoint((out / "adv_checkpoint.h5").string());
+  EXPECT_EQ(k.step, 40);  // 20 + 20 steps of 0.01 s: no extra (zero-length) step at the seam
+  EXPECT_NEAR(k.time, 0.4, 1e-12);
+  // One snapshot per 0.05 s, each time once: rows 0, 0.05, ..., 0.4 strictly increasing.
+  const auto rows = history_without_wall(out / "history.csv");
+  ASSERT_EQ(rows.size(), 10u);
+  double last = -1;
+  for (size_t n = 1; n < rows.size(); ++n) {
+    const double t = std::stod(rows[n]);
+    EXPECT_GT(t, last) << rows[n];
+    last = t;
+  }
+  EXPECT_TRUE(fs::exists(out / "adv_0008.h5"));
+  EXPECT_FALSE(fs::exists(out / "adv_0009.h5"));
+}

@@ -40,10 +40,11 @@ std::string grid_differences(const io::GridInfo& a, const io::GridInfo& b) {
   differ(a.nx == b.nx, "grid.nx", std::to_string(a.nx), std::to_string(b.nx));
   differ(a.ny == b.ny, "grid.ny", std::to_string(a.ny), std::to_string(b.ny));
   differ(a.nz == b.nz, "nz", std::to_string(a.nz), std::to_string(b.nz));
-  differ(a.x0 == b.x0 && a.y0 == b.y0 && a.z0 == b.z0, "the origin (grid.x0, grid.y0)",
-         io::format_double(a.x0) + ", " + io::format_double(a.y0), io::format_double(b.x0) + ", " + io::format_double(b.y0));
+  auto pair = [](double u, double v) { return io::format_double(u) + ", " + io::format_double(v); };
+  differ(a.x0 == b.x0 && a.y0 == b.y0 && a.z0 == b.z0, "the origin (grid.x0, grid.y0)", pair(a.x0, a.y0),
+         pair(b.x0, b.y0));
   differ(a.dx == b.dx && a.dy == b.dy && a.dz == b.dz, "the spacing (grid.lx / grid.nx, grid.ly / grid.ny)",
-         io::format_double(a.dx) + ", " + io::format_double(a.dy), io::format_double(b.dx) + ", " + io::format_double(b.dy));
+         pair(a.dx, a.dy), pair(b.dx, b.dy));
   return d;
 }
 

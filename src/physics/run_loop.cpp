@@ -85,6 +85,11 @@ RunSummary run_scene(Scene& scene, const RunControl& ctl) {
   LoopState loop;
   if (ctl.resume) {
     loop = *ctl.resume;
+    // A finished run continued with a later time.t_end: its next output time was the old end.
+    if (loop.next_output <= st.time + eps_t)
+      loop.next_output = ctl.output_interval > 0 ? std::min(st.time + ctl.output_interval, ctl.t_end) : ctl.t_end;
+    if (loop.next_checkpoint <= st.time + eps_t)
+      loop.next_checkpoint = ctl.checkpoint_interval > 0 ? st.time + ctl.checkpoint_interval : ctl.t_end;
   } else {
     loop.next_output = ctl.output_interval > 0 ? st.time + ctl.output_interval : ctl.t_end;
     loop.next_checkpoint = ctl.checkpoint_interval > 0 ? st.time + ctl.checkpoint_interval : ctl.t_end;
@@ -191,7 +196,8 @@ RunSummary run_scene(Scene& scene, const RunControl& ctl) {
     loop.last_dt = dt;
     if (st.time >= loop.next_output - eps_t) {
       write_output(dt);
-      loop.next_output = std::min(loop.next_output + (ctl.output_interval > 0 ? ctl.output_interval : ctl.t_end), ctl.t_end);
+      const double interval = ctl.output_interval > 0 ? ctl.output_interval : ctl.t_end;
+      loop.next_output = std::min(loop.next_output + interval, ctl.t_end);
       if (loop.next_output <= st.time + eps_t) loop.next_output = ctl.t_end;
     }
     if (ctl.checkpoint_interval > 0 && st.time >= loop.next_checkpoint - eps_t) {

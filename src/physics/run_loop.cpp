@@ -121,13 +121,15 @@ RunSummary run_scene(Scene& scene, const RunControl& ctl) {
     write_checkpoint(checkpoint_path(ctl.out_dir, ctl.case_name), scene, loop, ctl.case_toml);
   };
 
-  // The state before the step in progress, kept on the device (one copy per step) so that a step
-  // that goes bad can still leave its last good state behind. Only worth it when output is on.
-  Array4 U_good;
+  // The last good state, kept on the device so that a step that goes bad can still leave it behind:
+  // two buffers, filled by the non-finite check itself (one pass over U), the one at `good` is the
+  // state of good_time/good_step. Only kept when output is on (else there is nowhere to write it).
+  Array4 saved[2];
+  int good = 0;
   double good_time = st.time;
   long long good_step = st.step;
   if (ctl.write_output)
-    U_good = Array4("U_last_good", st.layout.nvar(), grid.nk(), grid.nj(), grid.ni());
+    for (Array4& a : saved) a = Array4("U_last_good", st.layout.nvar(), grid.nk(), grid.nj(), grid.ni());
   bool have_good = false;  // the initial (or restored) state passed its check
   bool in_step = false;
   // Rolls the scene back to the last good state (when a step was in progress), writes it, and
@@ -137,7 +139,7 @@ RunSummary run_scene(Scene& scene, const RunControl& ctl) {
     if (!have_good) return NumericalError(text + " (the initial state: there is no good state to write)");
     if (!ctl.write_output) return NumericalError(text + " (output off: last good state not written)");
     if (in_step) {
-      Kokkos::deep_copy(st.U, U_good);
+      Kokkos::deep_copy(st.U, saved[good]);
       st.time = good_time;
       st.step = good_step;
       try {
@@ -155,9 +157,16 @@ RunSummary run_scene(Scene& scene, const RunControl& ctl) {
     }
     return NumericalError(text);
   };
+  // Checks the state after a step (or the initial one); on success it becomes the last good state.
   auto check = [&] {
-    if (auto bad = find_non_finite(st)) throw failure(*bad);
-    if (auto bad = scene.check_state()) throw failure(*bad);
+    ScopedPhase phase("state_check");
+    const int next = have_good ? 1 - good : good;
+    const auto bad = ctl.write_output ? find_non_finite_and_save(st, saved[next]) : find_non_finite(st);
+    if (bad) throw failure(*bad);
+    if (auto out_of_bounds = scene.check_state()) throw failure(*out_of_bounds);
+    good = next;
+    good_time = st.time;
+    good_step = st.step;
   };
 
   if (ctl.write_output) {
@@ -179,11 +188,6 @@ RunSummary run_scene(Scene& scene, const RunControl& ctl) {
     // Land exactly on output times and the end time; avoid a sliver step just before them.
     const double target = std::min(loop.next_output, ctl.t_end);
     if (st.time + dt > target - 1e-3 * dt) dt = target - st.time;
-    if (ctl.write_output) {
-      Kokkos::deep_copy(U_good, st.U);
-      good_time = st.time;
-      good_step = st.step;
-    }
     in_step = true;
     try {
       scene.advance(dt);

@@ -46,6 +46,26 @@ std::string describe_cell(const State& st, const CellIndex& c) {
   return s;
 }
 
+std::optional<std::string> find_non_finite_and_save(const State& st, const Array4& save) {
+  const Array4 U = st.U;
+  const int nvar = st.layout.nvar();
+  const Box b = st.grid.interior();
+  const long long nx = st.grid.nx, ny = st.grid.ny;
+  long long first = LLONG_MAX;
+  par_reduce("state_check_non_finite_and_save", b, KOKKOS_LAMBDA(const int k, const int j, const int i, long long& m) {
+    bool bad = false;
+    for (int v = 0; v < nvar; ++v) {
+      const Real u = U(v, k, j, i);
+      save(v, k, j, i) = u;
+      bad = bad || !kmath::isfinite(u);
+    }
+    const long long n = ((k - b.kl) * ny + (j - b.jl)) * nx + (i - b.il);
+    if (bad && n < m) m = n;
+  }, Kokkos::Min<long long>(first));
+  if (first == LLONG_MAX) return std::nullopt;
+  return find_non_finite(st);  // the rare path: name the cell and count the others
+}
+
 std::optional<std::string> find_non_finite(const State& st) {
   const Array4 U = st.U;
   const int nvar = st.layout.nvar();

@@ -53,4 +53,9 @@ std::string describe_cell(const State& state, const CellIndex& cell);
 // bad cell, its values and how many cells are bad.
 std::optional<std::string> find_non_finite(const State& state);
 
+// The same check fused with a copy of the interior of state.U into `save` (same extents as U), in
+// one pass over the state: the time loop keeps two such buffers and trusts one only after its
+// check passed, which makes keeping the last good state nearly free.
+std::optional<std::string> find_non_finite_and_save(const State& state, const Array4& save);
+
 }  // namespace gf

@@ -25,6 +25,7 @@ namespace {
 struct PreparedRun {
   std::unique_ptr<gf::Scene> scene;
   std::string scene_name;
+  std::string postprocess;
   gf::RunControl control;
   std::string case_toml;
 };
@@ -39,6 +40,7 @@ PreparedRun prepare_run(const std::string& case_file, const std::vector<std::str
     gf::LoadedCase lc = gf::load_case(case_file, sets);
     r.scene = lc.scene->build(lc.params);
     r.scene_name = lc.scene->name;
+    r.postprocess = lc.scene->postprocess;
     r.control = gf::run_control_from(lc.params, out);
     r.case_toml = lc.params.to_toml();
     return r;
@@ -52,6 +54,7 @@ PreparedRun prepare_run(const std::string& case_file, const std::vector<std::str
   gf::LoadedCase lc = gf::load_case_text(ck.case_toml, restart + " (embedded case)", sets);
   r.scene = lc.scene->build(lc.params);
   r.scene_name = lc.scene->name;
+  r.postprocess = lc.scene->postprocess;
   gf::restore_checkpoint(*r.scene, ck, "--restart " + restart);
   // By default a restart continues in the folder the checkpoint is in.
   const std::string dir = std::filesystem::path(restart).parent_path().string();
@@ -86,9 +89,9 @@ int run_command(const std::string& case_file, const std::vector<std::string>& se
               s.initial.total_mass != 0 ? (s.final.total_mass - s.initial.total_mass) / s.initial.total_mass : 0.0);
   std::printf("wall time by phase:\n");
   gf::PhaseTimers::global().report(std::cout, s.wall_seconds);
-  if (!lc.scene->postprocess.empty() && ctl.write_output) {
+  if (!r.postprocess.empty() && ctl.write_output) {
     // Figures and profiles (the scene's own script; needs /usr/bin/python3 with h5py and matplotlib).
-    const std::string script = std::string(GRANFLOW_SOURCE_DIR) + "/" + lc.scene->postprocess;
+    const std::string script = std::string(GRANFLOW_SOURCE_DIR) + "/" + r.postprocess;
     const std::string cmd = "/usr/bin/python3 '" + script + "' '" + ctl.out_dir + "' '" + ctl.case_name + "'";
     std::fflush(stdout);
     if (std::system(cmd.c_str()) != 0) std::cerr << "granflow: note: post-processing failed: " << cmd << "\n";

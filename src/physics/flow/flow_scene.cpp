@@ -1,6 +1,8 @@
 #include "physics/flow/flow_scene.hpp"
 
 #include "core/errors.hpp"
+#include "io/text_format.hpp"
+#include "physics/state_check.hpp"
 #include "core/phase_timer.hpp"
 #include "kernels/temperature_relaxation.hpp"
 #include "physics/flow/flow_hyperbolic.hpp"
@@ -337,6 +339,25 @@ template <bool kSeg>
 std::optional<ErrorNorms> FlowScene<kSeg>::error_vs_exact() const {
   if (!exact_error_) return std::nullopt;
   return exact_error_(*this);
+}
+
+template <bool kSeg>
+std::optional<std::string> FlowScene<kSeg>::check_state() const {
+  const Array4 U = state_.U;
+  const Material mat = setup_.material;
+  const Real tol = 1e-12;  // relative: round-off of the updates, far below any physical change
+  const auto bad = KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    const Real Phi = U(kPhi, k, j, i);
+    Real c = 0;
+    if constexpr (kSeg) c = Phi > 0 ? U(kSmall, k, j, i) / Phi : Real(0);
+    bool ok = Phi >= -tol && Phi < phimax(clamp(c, Real(0), Real(1)), mat.packing) && U(kPT, k, j, i) >= -tol * Phi;
+    if constexpr (kSeg) ok = ok && U(kSmall, k, j, i) >= -tol && U(kSmall, k, j, i) <= Phi * (1 + tol) + tol;
+    return !ok;
+  };
+  const auto cell = first_cell_where("flow_check_bounds", state_.grid, bad);
+  if (!cell) return std::nullopt;
+  return std::string("bounds 0 <= Phi < Phimax(c), T >= 0") + (kSeg ? ", 0 <= phi <= Phi" : "") +
+         " violated (tolerance " + io::format_double(tol) + ") in " + describe_cell(state_, *cell);
 }
 
 template class FlowScene<false>;

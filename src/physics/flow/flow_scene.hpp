@@ -40,6 +40,9 @@ class FlowScene final : public Scene {
   std::vector<std::string> extra_columns() const override;
   std::vector<double> extra_values() const override;
   std::optional<ErrorNorms> error_vs_exact() const override;
+  // Phi in [0, Phimax(c)), T >= 0 and 0 <= phi <= Phi, to round-off; names the first bad cell.
+  std::optional<std::string> check_state() const override;
+  void refresh_ghosts() override { fill(state_.U); }
 
   // A case with an exact solution installs how to measure the error of this scene against it.
   void set_exact_error(std::function<ErrorNorms(const FlowScene&)> f) { exact_error_ = std::move(f); }

@@ -8,6 +8,7 @@
 
 #include "core/errors.hpp"
 #include "io/atomic_file.hpp"
+#include "physics/scene.hpp"
 #include "scenes/registry.hpp"
 
 namespace gf {
@@ -24,7 +25,9 @@ std::vector<ConvergenceRow> run_convergence(const VerifyOptions& opt) {
   const LoadedCase base = load_case(file, opt.overrides);  // validates once before any work
   const int levels = opt.levels > 0 ? opt.levels : base.params.integer("verify.levels");
   const int nx0 = base.params.integer("grid.nx"), ny0 = base.params.integer("grid.ny");
+  bool self_convergence = false;
   std::vector<ConvergenceRow> rows;
+  std::vector<double> previous;  // self-convergence: Phi of the previous (coarser) level
   for (int l = 0; l < levels; ++l) {
     std::vector<std::string> ov = opt.overrides;
     const int nx = nx0 << l, ny = ny0 > 1 ? ny0 << l : 1;
@@ -39,8 +42,35 @@ std::vector<ConvergenceRow> run_convergence(const VerifyOptions& opt) {
     const auto t0 = std::chrono::steady_clock::now();
     const RunSummary s = run_scene(*scene, ctl);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const auto err = scene->error_vs_exact();
-    if (!err) throw InputError("verify: scene '" + lc.scene->name + "' has no exact solution to compare with");
+    auto err = scene->error_vs_exact();
+    if (!err) {
+      // No exact solution: self-convergence. Row l holds the difference between level l-1 and level
+      // l averaged onto level l-1's cells, relative to the mean of |Phi| (first row: none).
+      const Grid& g = scene->state().grid;
+      std::vector<double> phi = interior_to_host(g, scene->state().U, 0);
+      ErrorNorms e{std::nan(""), std::nan(""), std::nan("")};
+      if (!previous.empty()) {
+        const int cx = g.nx / 2, cy = ny > 1 ? g.ny / 2 : 1, fy = ny > 1 ? 2 : 1;
+        std::vector<double> restricted(previous.size());
+        double mean = 0;
+        for (int j = 0; j < cy; ++j)
+          for (int i = 0; i < cx; ++i) {
+            double sum = 0;
+            for (int b = 0; b < fy; ++b)
+              for (int a = 0; a < 2; ++a) sum += phi[size_t(fy * j + b) * g.nx + 2 * i + a];
+            restricted[size_t(j) * cx + i] = sum / (2 * fy);
+            mean += std::abs(previous[size_t(j) * cx + i]);
+          }
+        mean /= double(previous.size());
+        e = error_norms(restricted, previous);
+        e.l1 /= mean;
+        e.l2 /= mean;
+        e.linf /= mean;
+      }
+      err = e;
+      previous = std::move(phi);
+      self_convergence = true;
+    }
     ConvergenceRow r;
     r.nx = nx;
     r.ny = ny;
@@ -50,7 +80,8 @@ std::vector<ConvergenceRow> run_convergence(const VerifyOptions& opt) {
     r.linf = err->linf;
     r.wall_s = wall;
     r.steps = s.steps;
-    if (!rows.empty()) r.order_l1 = std::log(rows.back().l1 / r.l1) / std::log(double(nx) / rows.back().nx);
+    if (rows.size() >= (self_convergence ? 2u : 1u))
+      r.order_l1 = std::log(rows.back().l1 / r.l1) / std::log(double(nx) / rows.back().nx);
     rows.push_back(r);
   }
   return rows;
@@ -59,14 +90,18 @@ std::vector<ConvergenceRow> run_convergence(const VerifyOptions& opt) {
 std::string format_table(const std::string& name, const std::vector<ConvergenceRow>& rows) {
   std::ostringstream os;
   char line[256];
-  os << "verify " << name << "\n";
+  os << "verify " << name;
+  if (!rows.empty() && std::isnan(rows.front().l1))
+    os << " (no exact solution: self-convergence, each row the relative difference of Phi to the coarser level)";
+  os << "\n";
   std::snprintf(line, sizeof line, "%12s %10s %12s %7s %12s %12s %10s %9s\n", "resolution", "cells", "L1", "order",
                 "L2", "Linf", "wall_s", "steps");
   os << line;
   for (const auto& r : rows) {
     const std::string res = std::to_string(r.nx) + "x" + std::to_string(r.ny);
     char order[16];
-    if (&r == &rows.front()) std::snprintf(order, sizeof order, "%7s", "-");
+    if (&r == &rows.front() || !std::isfinite(r.order_l1) || (std::isnan(rows.front().l1) && &r == &rows[1]))
+      std::snprintf(order, sizeof order, "%7s", "-");
     else std::snprintf(order, sizeof order, "%7.3f", r.order_l1);
     std::snprintf(line, sizeof line, "%12s %10lld %12.4e %s %12.4e %12.4e %10.3f %9lld\n", res.c_str(), r.cells, r.l1,
                   order, r.l2, r.linf, r.wall_s, r.steps);

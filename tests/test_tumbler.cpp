@@ -85,3 +85,36 @@ TEST(Tumbler, ExtremeVariantFastRotationAndStrongSegregationStaysBoundedAndConse
   EXPECT_NEAR(d1.total_mass, d0.total_mass, 1e-12 * d0.total_mass);
   EXPECT_NEAR(d1.total_small, d0.total_small, 1e-12 * d0.total_small);
 }
+
+namespace {
+// Mass-weighted mean distance of the material from the drum axis.
+double mean_radius(Tumbler& s) {
+  const auto& g = s.state().grid;
+  auto U = Kokkos::create_mirror_view_and_copy(gf::HostSpace(), s.state().U);
+  auto kap = Kokkos::create_mirror_view_and_copy(gf::HostSpace(), s.geometry().kappa);
+  double m = 0, mr = 0;
+  for (int j = g.ng; j < g.ng + g.ny; ++j)
+    for (int i = g.ng; i < g.ng + g.nx; ++i) {
+      const double w = kap(0, j, i) * U(gf::flow::kPhi, 0, j, i);
+      m += w;
+      mr += w * std::hypot(g.xc(i), g.yc(j));
+    }
+  return mr / m;
+}
+}  // namespace
+
+// Issue 6's centrifuging case: at 10 rev/s the centrifugal acceleration (~200 m/s^2) beats gravity
+// twenty times over, the bed is thrown against the wall and must stay bounded and conservative there.
+TEST(Tumbler, CentrifugingAt10RevPerSecondPressesTheBedToTheWall) {
+  auto sp = build_tumbler({"grid.nx=24", "grid.ny=24", "tumbler.rotation_rps=10"});
+  auto& s = dynamic_cast<Tumbler&>(*sp);
+  const auto d0 = s.diagnostics();
+  const double r0 = mean_radius(s);
+  ASSERT_EQ(run_scanning(s, 0.1), 0);
+  const auto d1 = s.diagnostics();
+  EXPECT_NEAR(d1.total_mass, d0.total_mass, 1e-12 * d0.total_mass);
+  EXPECT_NEAR(d1.total_small, d0.total_small, 1e-12 * d0.total_small);
+  const double r1 = mean_radius(s);
+  std::printf("centrifuging: mean radius of the material %.4f -> %.4f m (R = %.3f m)\n", r0, r1, s.setup().drum_wall.R);
+  EXPECT_GT(r1, r0);
+}

@@ -116,8 +116,7 @@ Real FlowScene<kSeg>::stable_dt() const {
 }
 
 template <bool kSeg>
-void FlowScene<kSeg>::rhs(const Array4& U, const Array4& dUdt) const {
-  compute_primitives<kSeg>(state_.grid, setup_.material, setup_.Phi_vacuum, U, W_);
+FlowFaceFlux<kSeg> FlowScene<kSeg>::face_flux() const {
   FlowFaceFlux<kSeg> ff;
   ff.W = W_;
   ff.grid = state_.grid;
@@ -127,16 +126,24 @@ void FlowScene<kSeg>::rhs(const Array4& U, const Array4& dUdt) const {
   ff.g[1] = setup_.gravity[1];
   ff.Phi_vacuum = setup_.Phi_vacuum;
   ff.S0 = setup_.S0;
-  for (int d = 0; d < 2; ++d) {
-    ff.wall_lo[d] = setup_.bc.lo[d] == BoundaryKind::Wall;
-    ff.wall_hi[d] = setup_.bc.hi[d] == BoundaryKind::Wall;
+  for (int d = 0; d < 2; ++d) {  // with a drum the plane boundaries lie in covered cells
+    ff.wall_lo[d] = !setup_.drum && setup_.bc.lo[d] == BoundaryKind::Wall;
+    ff.wall_hi[d] = !setup_.drum && setup_.bc.hi[d] == BoundaryKind::Wall;
   }
+  ff.eb = setup_.drum;
+  ff.kappa = eb_.kappa;
+  return ff;
+}
+
+template <bool kSeg>
+void FlowScene<kSeg>::rhs(const Array4& U, const Array4& dUdt) const {
+  compute_primitives<kSeg>(state_.grid, setup_.material, setup_.Phi_vacuum, U, W_);
   if (setup_.drum) {
     set_covered_primitives();
     rhs_embedded(dUdt);
     return;
   }
-  flux_divergence<NV>("flow_flux_divergence", state_.grid, ff, dUdt);
+  flux_divergence<NV>("flow_flux_divergence", state_.grid, face_flux(), dUdt);
 }
 
 // Cut-cell update: fluxes through the open part of each face, the wall pressure on the wall segment,
@@ -144,18 +151,7 @@ void FlowScene<kSeg>::rhs(const Array4& U, const Array4& dUdt) const {
 // Small cells are then stabilised by state redistribution after each stage.
 template <bool kSeg>
 void FlowScene<kSeg>::rhs_embedded(const Array4& dUdt) const {
-  FlowFaceFlux<kSeg> ff;
-  ff.W = W_;
-  ff.grid = state_.grid;
-  ff.mat = setup_.material;
-  ff.lim = setup_.limiter;
-  ff.g[0] = setup_.gravity[0];
-  ff.g[1] = setup_.gravity[1];
-  ff.Phi_vacuum = setup_.Phi_vacuum;
-  ff.S0 = setup_.S0;
-  for (int d = 0; d < 2; ++d) ff.wall_lo[d] = ff.wall_hi[d] = false;
-  ff.eb = true;
-  ff.kappa = eb_.kappa;
+  const FlowFaceFlux<kSeg> ff = face_flux();
   const EBGeometry eb = eb_;
   const Grid g = state_.grid;
   const Array4 W = W_;

@@ -8,6 +8,7 @@
 
 #include "mesh/embedded_boundary.hpp"
 #include "mesh/state_redistribution.hpp"
+#include "physics/flow/flow_hyperbolic.hpp"
 #include "physics/flow/flow_layout.hpp"
 #include "physics/flow/flow_setup.hpp"
 #include "physics/scene.hpp"
@@ -61,6 +62,7 @@ class FlowScene final : public Scene {
   void rhs(const Array4& U, const Array4& dUdt) const;
   void local_sources(Real dt);
   void rhs_embedded(const Array4& dUdt) const;
+  flow::FlowFaceFlux<kSeg> face_flux() const;  // the face-flux functor over the current primitives
   void set_covered_primitives() const;  // covered cells: wall velocity, no material
 
   FlowSetup setup_;

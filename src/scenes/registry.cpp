@@ -12,6 +12,7 @@ const std::vector<SceneDef>& scene_registry() {
     std::vector<SceneDef> d = {advection_scene_def(), segregation_column_scene_def(),
                                segregation_diffusive_scene_def(), segregation_tilted_scene_def()};
     for (auto& f : flow_scene_defs()) d.push_back(std::move(f));
+    for (auto& f : extreme_scene_defs()) d.push_back(std::move(f));
     return d;
   }();
   return defs;

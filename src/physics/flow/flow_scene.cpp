@@ -75,7 +75,14 @@ Real FlowScene<kSeg>::stable_dt() const {
     const Real ri = rx + ry;
     r = max2(r, ri);
   }, Kokkos::Max<Real>(rate));
-  return rate > 0 ? setup_.cfl / rate : Real(1e30);
+  // Gravity accelerates the flow during the step: a pressureless bed at rest (T = 0, Phi <= Phi0) has no
+  // wave speed at all, and without this term its first step would be unbounded. Choose dt so that
+  // dt (rate + dt a) = cfl, a = sum_d |g_d| / h_d: the CFL number still holds for the speed |u| + |g| dt
+  // reached at the end of the step. For g = 0 this is cfl / rate.
+  const Real a = (g.nx > 1 ? kmath::fabs(setup_.gravity[0]) / g.dx : Real(0)) +
+                 (g.ny > 1 ? kmath::fabs(setup_.gravity[1]) / g.dy : Real(0));
+  const Real rate_eff = Real(0.5) * (rate + kmath::sqrt(rate * rate + 4 * setup_.cfl * a));
+  return rate_eff > 0 ? setup_.cfl / rate_eff : Real(1e30);
 }
 
 template <bool kSeg>
@@ -113,7 +120,7 @@ void FlowScene<kSeg>::local_sources(Real dt) {
       U(kPT, k, j, i) = 0;
       return;
     }
-    const VelocityGradient du = velocity_gradient(W, g, k, j, i);
+    const VelocityGradient du = velocity_gradient(W, g, k, j, i, vac);
     const Real S2 = symmetric ? shear_rate2_symmetric(du) : shear_rate2_gradient(du);
     const Real G = compress_G(Phi, phimax(W(wC, k, j, i), mat.packing));
     const Real py = p_yield(Phi, G, mat);

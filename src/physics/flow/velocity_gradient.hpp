@@ -1,6 +1,7 @@
 #pragma once
 // Cell-centred velocity gradient by central differences of the primitive velocity (ghosts filled
-// with the viscous boundary values), and the two shear-rate measures of the heating term.
+// with the viscous boundary values; one-sided next to vacuum), and the two shear-rate measures of the
+// heating term.
 #include "mesh/grid.hpp"
 #include "physics/flow/flow_layout.hpp"
 
@@ -10,10 +11,25 @@ struct VelocityGradient {
   Real uxx, uxy, uyx, uyy;  // d u_x/dx, d u_x/dy, d u_y/dx, d u_y/dy
 };
 
-KOKKOS_INLINE_FUNCTION VelocityGradient velocity_gradient(const Array4& W, const Grid& g, int k, int j, int i) {
-  const Real ix = Real(0.5) / g.dx, iy = Real(0.5) / g.dy;
-  return {(W(wUx, k, j, i + 1) - W(wUx, k, j, i - 1)) * ix, (W(wUx, k, j + 1, i) - W(wUx, k, j - 1, i)) * iy,
-          (W(wUy, k, j, i + 1) - W(wUy, k, j, i - 1)) * ix, (W(wUy, k, j + 1, i) - W(wUy, k, j - 1, i)) * iy};
+// Derivative of velocity component c along a line through the centre cell 0 with neighbours m, p
+// (spacing h): central where both neighbours are filled, one-sided where one is vacuum, zero when
+// both are. A vacuum cell's velocity is undefined (the primitives hold 0 there); differencing against
+// it would invent a shear at every free surface and heat a bed that merely moves.
+KOKKOS_INLINE_FUNCTION Real filled_difference(Real um, Real u0, Real up, bool m_filled, bool p_filled, Real h) {
+  if (m_filled && p_filled) return (up - um) * Real(0.5) / h;
+  if (p_filled) return (up - u0) / h;
+  if (m_filled) return (u0 - um) / h;
+  return Real(0);
+}
+
+KOKKOS_INLINE_FUNCTION VelocityGradient velocity_gradient(const Array4& W, const Grid& g, int k, int j, int i,
+                                                          Real Phi_vacuum) {
+  const bool xm = W(wPhi, k, j, i - 1) > Phi_vacuum, xp = W(wPhi, k, j, i + 1) > Phi_vacuum;
+  const bool ym = W(wPhi, k, j - 1, i) > Phi_vacuum, yp = W(wPhi, k, j + 1, i) > Phi_vacuum;
+  return {filled_difference(W(wUx, k, j, i - 1), W(wUx, k, j, i), W(wUx, k, j, i + 1), xm, xp, g.dx),
+          filled_difference(W(wUx, k, j - 1, i), W(wUx, k, j, i), W(wUx, k, j + 1, i), ym, yp, g.dy),
+          filled_difference(W(wUy, k, j, i - 1), W(wUy, k, j, i), W(wUy, k, j, i + 1), xm, xp, g.dx),
+          filled_difference(W(wUy, k, j - 1, i), W(wUy, k, j, i), W(wUy, k, j + 1, i), ym, yp, g.dy)};
 }
 
 // 2 D:D with D = (grad u + grad u^T)/2: zero under rigid rotation.

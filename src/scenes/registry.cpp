@@ -13,6 +13,7 @@ const std::vector<SceneDef>& scene_registry() {
                                segregation_diffusive_scene_def(), segregation_tilted_scene_def()};
     for (auto& f : flow_scene_defs()) d.push_back(std::move(f));
     d.push_back(tumbler_scene_def());
+    for (auto& f : extreme_scene_defs()) d.push_back(std::move(f));
     return d;
   }();
   return defs;

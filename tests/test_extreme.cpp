@@ -115,10 +115,10 @@ RunRecord run_checked(Case& c, long long max_steps, const PerStep& per_step) {
   r.first = f.diagnostics();
   EXPECT_EQ(count_violations(f), 0) << "initial state: " << first_violation(f);
   gf::RunControl one = c.control;
-  one.max_steps = 1;
   const double eps_t = 1e-12 * c.control.t_end;
   while (f.state().time < c.control.t_end - eps_t && r.steps < max_steps) {
     const double stable = f.stable_dt(), t0 = f.state().time;
+    one.max_steps = f.state().step + 1;  // max_steps counts from the run's start: one more step
     gf::run_scene(f, one);
     r.stable.push_back(stable);
     r.dt.push_back(f.state().time - t0);

@@ -210,13 +210,14 @@ void FlowScene<kSeg>::local_sources(Real dt) {
   const Material mat = setup_.material;
   const bool symmetric = setup_.stress == ViscousStress::Symmetric;
   const Real vac = setup_.Phi_vacuum;
+  const Array3 kap = eb_.kappa;  // empty without a drum
   par_for("flow_local_sources", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
     const Real Phi = W(wPhi, k, j, i);
     if (!(Phi > vac)) {
       U(kPT, k, j, i) = 0;
       return;
     }
-    const VelocityGradient du = velocity_gradient(W, g, k, j, i, vac);
+    const VelocityGradient du = velocity_gradient(W, g, k, j, i, vac, kap);
     const Real S2 = symmetric ? shear_rate2_symmetric(du) : shear_rate2_gradient(du);
     const Real G = compress_G(Phi, phimax(W(wC, k, j, i), mat.packing));
     const Real py = p_yield(Phi, G, mat);

@@ -22,10 +22,15 @@ KOKKOS_INLINE_FUNCTION Real filled_difference(Real um, Real u0, Real up, bool m_
   return Real(0);
 }
 
+// With a drum (kappa given), covered cells hold the wall velocity and count as filled: the shear
+// against the moving wall heats the cells next to it.
 KOKKOS_INLINE_FUNCTION VelocityGradient velocity_gradient(const Array4& W, const Grid& g, int k, int j, int i,
-                                                          Real Phi_vacuum) {
-  const bool xm = W(wPhi, k, j, i - 1) > Phi_vacuum, xp = W(wPhi, k, j, i + 1) > Phi_vacuum;
-  const bool ym = W(wPhi, k, j - 1, i) > Phi_vacuum, yp = W(wPhi, k, j + 1, i) > Phi_vacuum;
+                                                          Real Phi_vacuum, const Array3& kappa = Array3()) {
+  const bool eb = kappa.extent(0) > 0;
+  const bool xm = W(wPhi, k, j, i - 1) > Phi_vacuum || (eb && kappa(k, j, i - 1) <= 0);
+  const bool xp = W(wPhi, k, j, i + 1) > Phi_vacuum || (eb && kappa(k, j, i + 1) <= 0);
+  const bool ym = W(wPhi, k, j - 1, i) > Phi_vacuum || (eb && kappa(k, j - 1, i) <= 0);
+  const bool yp = W(wPhi, k, j + 1, i) > Phi_vacuum || (eb && kappa(k, j + 1, i) <= 0);
   return {filled_difference(W(wUx, k, j, i - 1), W(wUx, k, j, i), W(wUx, k, j, i + 1), xm, xp, g.dx),
           filled_difference(W(wUx, k, j - 1, i), W(wUx, k, j, i), W(wUx, k, j + 1, i), ym, yp, g.dy),
           filled_difference(W(wUy, k, j, i - 1), W(wUy, k, j, i), W(wUy, k, j, i + 1), xm, xp, g.dx),

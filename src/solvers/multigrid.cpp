@@ -33,7 +33,7 @@ KOKKOS_INLINE_FUNCTION InterpolationWeights interpolation_weights(const Array3& 
   iw.parent = f / 2;
   const int even = f % 2 == 0;
   iw.q = even ? iw.parent - 1 : iw.parent + 1;
-  const Real g_in = 2 * face_value(w, xdir, k, line, f | 1, ng);
+  const Real w_in = face_value(w, xdir, k, line, f | 1, ng);
   Real g_out = 0;
   bool exists = true;
   if (iw.q < 0 || iw.q >= nc) {
@@ -49,11 +49,15 @@ KOKKOS_INLINE_FUNCTION InterpolationWeights interpolation_weights(const Array3& 
     const int inside = even ? f - 1 : f + 2;  // face inside q (2 q + 1)
     const Real w1 = face_value(w, xdir, k, line, periodic ? wrap(across, nf) : across, ng);
     const Real w2 = face_value(w, xdir, k, line, periodic ? wrap(inside, nf) : inside, ng);
-    g_out = (w1 > 0 && w2 > 0) ? Real(1) / (Real(1) / w1 + Real(0.5) / w2) : Real(0);
+    // w2 = 0: q's fine cell next to f is all of q in this direction, so q's centre sits on it.
+    g_out = w1 > 0 ? (w2 > 0 ? Real(1) / (Real(1) / w1 + Real(0.5) / w2) : w1) : Real(0);
   }
-  const Real g = g_in + g_out;
-  iw.w_parent = g > 0 ? g_in / g : Real(1);
-  iw.w_q = g > 0 ? g_out / g : Real(0);
+  // w_in = 0 (sibling covered): f is all of its parent in this direction, so the parent's value is
+  // f's own (injection). Weighting q alone there left the parent's wall and mass, which the coarse
+  // operator lumps into the parent, without any fine cell to act on: the drum's V-cycle diverged.
+  const Real g_in = 2 * w_in, g = g_in + g_out;
+  iw.w_parent = (w_in > 0 && g > 0) ? g_in / g : Real(1);
+  iw.w_q = (w_in > 0 && g > 0) ? g_out / g : Real(0);
   return iw;
 }
 

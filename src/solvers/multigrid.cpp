@@ -158,6 +158,21 @@ int count_bad_diagonals(const CellOperator& op) {
   return bad;
 }
 
+// Largest fraction of a diagonal carried by the couplings, sum_f w_f / (a + sum_f w_f) (dead cells: 0).
+Real max_coupling_fraction(const CellOperator& op) {
+  const CellStencil s = op.stencil();
+  Real worst = 0;
+  par_reduce(
+      "gf::mg_coupling_fraction", op.grid.interior(),
+      KOKKOS_LAMBDA(const int k, const int j, const int i, Real& acc) {
+        const Real d = cell_diagonal(s, k, j, i);
+        const Real q = d > 0 ? (d - s.a(k, j, i)) / d : Real(0);
+        acc = q > acc ? q : acc;
+      },
+      Kokkos::Max<Real>(worst));
+  return worst;
+}
+
 // Coarse rhs = P^T r, zero on dead coarse cells.
 void restrict_residual(const CellOperator& fine, const Array3& r, const CellOperator& coarse,
                        const Array3& coarse_inv_diag, const Array3& bc) {
@@ -219,8 +234,11 @@ void jacobi_precondition(const Box& box, const Array3& inv_diag, const Array4& r
 
 Multigrid::Multigrid(const MultigridOptions& options) : options_(options) {
   if (options_.pre_sweeps < 0 || options_.post_sweeps < 0 || options_.min_coarse_cells < 2 ||
-      options_.coarsest_max_iterations < 1 || !(options_.coarsest_rtol > 0)) {
-    throw InputError("Multigrid: invalid options (sweeps >= 0, min_coarse_cells >= 2, coarsest limits > 0)");
+      options_.coarsest_max_iterations < 1 || !(options_.coarsest_rtol > 0) ||
+      !(options_.coarsest_sweep_max_coupling >= 0 && options_.coarsest_sweep_max_coupling <= 1)) {
+    throw InputError(
+        "Multigrid: invalid options (sweeps >= 0, min_coarse_cells >= 2, coarsest limits > 0, "
+        "coarsest_sweep_max_coupling in [0, 1])");
   }
 }
 
@@ -276,6 +294,9 @@ void Multigrid::setup(const CellOperator& op) {
     build_coarse_operator(levels_[l - 1].op, levels_[l].op);
     compute_inverse_diagonal(levels_[l].op, levels_[l].inv_diag);
   }
+  const CellOperator& coarsest = levels_.back().op;
+  coarsest_by_sweeps_ = coarsest.grid.interior().size() <= options_.coarsest_sweep_cells &&
+                        max_coupling_fraction(coarsest) <= options_.coarsest_sweep_max_coupling;
 }
 
 void Multigrid::vcycle(const Array3& r, const Array3& z) const {
@@ -321,7 +342,7 @@ void Multigrid::smooth(const Level& lv, const Array3& b, const Array3& x, const 
 void Multigrid::solve_coarsest(const Level& lv, const Array3& b, const Array3& x) const {
   const Box box = lv.op.grid.interior();
   set_zero(box, x);
-  if (box.size() <= options_.coarsest_sweep_cells) {
+  if (coarsest_by_sweeps_) {
     // Small coarsest grid: a fixed number of symmetric Gauss-Seidel sweeps. Linear and symmetric, so
     // the V-cycle stays a fixed SPD preconditioner, and a few dozen launches instead of hundreds of
     // CG iterations (which dominated whole time steps on small grids).

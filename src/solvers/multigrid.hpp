@@ -18,8 +18,12 @@ struct MultigridOptions {
   int min_coarse_cells = 2;  // coarsen only while the coarse level has at least this many cells per direction
   double coarsest_rtol = 1e-12;  // Jacobi-CG on the coarsest level
   int coarsest_max_iterations = 500;
-  int coarsest_sweep_cells = 256;  // coarsest grids up to this size get symmetric GS sweeps instead of CG
+  int coarsest_sweep_cells = 256;  // coarsest grids up to this size get symmetric GS sweeps instead of CG ...
   int coarsest_sweeps = 8;         // forward + backward pairs at such a coarsest level
+  // ... when every cell's couplings are at most this fraction of its diagonal (sum_f w_f <= q (a + sum_f w_f)):
+  // GS then contracts by q per sweep. A near-rigid region (1e8 contrast) leaves q ~ 1 and its rigid mode
+  // unsolved by sweeps; the drum's V-cycle then stalled at factor 1 (CG needs <= cells iterations).
+  double coarsest_sweep_max_coupling = 0.5;
 };
 
 class Multigrid {
@@ -52,6 +56,7 @@ class Multigrid {
 
   MultigridOptions options_;
   std::vector<Level> levels_;
+  bool coarsest_by_sweeps_ = false;  // decided in setup from the coarsest operator
   mutable PcgWorkspace coarsest_ws_;  // sized in setup, so pcg's reserve never allocates in vcycle
 };
 

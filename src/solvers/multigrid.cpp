@@ -33,7 +33,7 @@ KOKKOS_INLINE_FUNCTION InterpolationWeights interpolation_weights(const Array3& 
   iw.parent = f / 2;
   const int even = f % 2 == 0;
   iw.q = even ? iw.parent - 1 : iw.parent + 1;
-  const Real g_in = 2 * face_value(w, xdir, k, line, f | 1, ng);
+  const Real w_in = face_value(w, xdir, k, line, f | 1, ng);
   Real g_out = 0;
   bool exists = true;
   if (iw.q < 0 || iw.q >= nc) {
@@ -49,11 +49,15 @@ KOKKOS_INLINE_FUNCTION InterpolationWeights interpolation_weights(const Array3& 
     const int inside = even ? f - 1 : f + 2;  // face inside q (2 q + 1)
     const Real w1 = face_value(w, xdir, k, line, periodic ? wrap(across, nf) : across, ng);
     const Real w2 = face_value(w, xdir, k, line, periodic ? wrap(inside, nf) : inside, ng);
-    g_out = (w1 > 0 && w2 > 0) ? Real(1) / (Real(1) / w1 + Real(0.5) / w2) : Real(0);
+    // w2 = 0: q's fine cell next to f is all of q in this direction, so q's centre sits on it.
+    g_out = w1 > 0 ? (w2 > 0 ? Real(1) / (Real(1) / w1 + Real(0.5) / w2) : w1) : Real(0);
   }
-  const Real g = g_in + g_out;
-  iw.w_parent = g > 0 ? g_in / g : Real(1);
-  iw.w_q = g > 0 ? g_out / g : Real(0);
+  // w_in = 0 (sibling covered): f is all of its parent in this direction, so the parent's value is
+  // f's own (injection). Weighting q alone there left the parent's wall and mass, which the coarse
+  // operator lumps into the parent, without any fine cell to act on: the drum's V-cycle diverged.
+  const Real g_in = 2 * w_in, g = g_in + g_out;
+  iw.w_parent = (w_in > 0 && g > 0) ? g_in / g : Real(1);
+  iw.w_q = (w_in > 0 && g > 0) ? g_out / g : Real(0);
   return iw;
 }
 
@@ -154,6 +158,21 @@ int count_bad_diagonals(const CellOperator& op) {
   return bad;
 }
 
+// Largest fraction of a diagonal carried by the couplings, sum_f w_f / (a + sum_f w_f) (dead cells: 0).
+Real max_coupling_fraction(const CellOperator& op) {
+  const CellStencil s = op.stencil();
+  Real worst = 0;
+  par_reduce(
+      "gf::mg_coupling_fraction", op.grid.interior(),
+      KOKKOS_LAMBDA(const int k, const int j, const int i, Real& acc) {
+        const Real d = cell_diagonal(s, k, j, i);
+        const Real q = d > 0 ? (d - s.a(k, j, i)) / d : Real(0);
+        acc = q > acc ? q : acc;
+      },
+      Kokkos::Max<Real>(worst));
+  return worst;
+}
+
 // Coarse rhs = P^T r, zero on dead coarse cells.
 void restrict_residual(const CellOperator& fine, const Array3& r, const CellOperator& coarse,
                        const Array3& coarse_inv_diag, const Array3& bc) {
@@ -215,8 +234,11 @@ void jacobi_precondition(const Box& box, const Array3& inv_diag, const Array4& r
 
 Multigrid::Multigrid(const MultigridOptions& options) : options_(options) {
   if (options_.pre_sweeps < 0 || options_.post_sweeps < 0 || options_.min_coarse_cells < 2 ||
-      options_.coarsest_max_iterations < 1 || !(options_.coarsest_rtol > 0)) {
-    throw InputError("Multigrid: invalid options (sweeps >= 0, min_coarse_cells >= 2, coarsest limits > 0)");
+      options_.coarsest_max_iterations < 1 || !(options_.coarsest_rtol > 0) ||
+      !(options_.coarsest_sweep_max_coupling >= 0 && options_.coarsest_sweep_max_coupling <= 1)) {
+    throw InputError(
+        "Multigrid: invalid options (sweeps >= 0, min_coarse_cells >= 2, coarsest limits > 0, "
+        "coarsest_sweep_max_coupling in [0, 1])");
   }
 }
 
@@ -272,6 +294,9 @@ void Multigrid::setup(const CellOperator& op) {
     build_coarse_operator(levels_[l - 1].op, levels_[l].op);
     compute_inverse_diagonal(levels_[l].op, levels_[l].inv_diag);
   }
+  const CellOperator& coarsest = levels_.back().op;
+  coarsest_by_sweeps_ = coarsest.grid.interior().size() <= options_.coarsest_sweep_cells &&
+                        max_coupling_fraction(coarsest) <= options_.coarsest_sweep_max_coupling;
 }
 
 void Multigrid::vcycle(const Array3& r, const Array3& z) const {
@@ -317,7 +342,7 @@ void Multigrid::smooth(const Level& lv, const Array3& b, const Array3& x, const 
 void Multigrid::solve_coarsest(const Level& lv, const Array3& b, const Array3& x) const {
   const Box box = lv.op.grid.interior();
   set_zero(box, x);
-  if (box.size() <= options_.coarsest_sweep_cells) {
+  if (coarsest_by_sweeps_) {
     // Small coarsest grid: a fixed number of symmetric Gauss-Seidel sweeps. Linear and symmetric, so
     // the V-cycle stays a fixed SPD preconditioner, and a few dozen launches instead of hundreds of
     // CG iterations (which dominated whole time steps on small grids).

@@ -92,6 +92,13 @@ struct ViscousForce {
   }
 };
 
+// A solve that did not reach its tolerance is a numerical failure of the step (exit code 3).
+void require_converged(const char* what, const SolveStats& s) {
+  if (!s.converged)
+    throw NumericalError(std::string(what) + " solve did not converge: relative residual " +
+                         std::to_string(s.rel_residual) + " after " + std::to_string(s.iterations) + " iterations");
+}
+
 }  // namespace
 
 FlowViscousSolver::FlowViscousSolver(const FlowSetup& setup, const EBGeometry& eb) : setup_(setup), eb_(eb) {
@@ -375,9 +382,7 @@ FlowStepStats FlowViscousSolver::solve(const Array4& U, const Array4& W, Real dt
     SolveControls vctl = ctl;
     vctl.atol = 1e-15 * mass_norm;
     const SolveStats s = pcg(box, op, prec, b, x, ws_vel_, vctl);
-    if (!s.converged)
-      throw NumericalError("viscous solve did not converge: relative residual " + std::to_string(s.rel_residual) +
-                           " after " + std::to_string(s.iterations) + " iterations");
+    require_converged("viscous", s);
     st.viscous_iterations = s.iterations;
     st.viscous_residual = s.rel_residual;
     const Real vac = setup_.Phi_vacuum;
@@ -413,9 +418,7 @@ FlowStepStats FlowViscousSolver::solve(const Array4& U, const Array4& W, Real dt
     SolveControls tctl = ctl;
     tctl.atol = 1e-20 * mass_norm;  // temperatures below 1e-20 m^2/s^2 are not resolved
     const SolveStats s = pcg(box, op, prec, b, x, ws_T_, tctl);
-    if (!s.converged)
-      throw NumericalError("conduction solve did not converge: relative residual " + std::to_string(s.rel_residual) +
-                           " after " + std::to_string(s.iterations) + " iterations");
+    require_converged("conduction", s);
     st.conduction_iterations = s.iterations;
     st.conduction_residual = s.rel_residual;
     const Real vac = setup_.Phi_vacuum;

@@ -295,8 +295,10 @@ void Multigrid::setup(const CellOperator& op) {
     compute_inverse_diagonal(levels_[l].op, levels_[l].inv_diag);
   }
   const CellOperator& coarsest = levels_.back().op;
-  coarsest_by_sweeps_ = coarsest.grid.interior().size() <= options_.coarsest_sweep_cells &&
-                        max_coupling_fraction(coarsest) <= options_.coarsest_sweep_max_coupling;
+  const int cells = coarsest.grid.interior().size();
+  coarsest_by_sweeps_ = cells <= options_.coarsest_sweep_cells &&
+                        (cells > options_.coarsest_cg_cells ||
+                         max_coupling_fraction(coarsest) <= options_.coarsest_sweep_max_coupling);
 }
 
 void Multigrid::vcycle(const Array3& r, const Array3& z) const {

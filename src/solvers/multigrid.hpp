@@ -18,11 +18,14 @@ struct MultigridOptions {
   int min_coarse_cells = 2;  // coarsen only while the coarse level has at least this many cells per direction
   double coarsest_rtol = 1e-12;  // Jacobi-CG on the coarsest level
   int coarsest_max_iterations = 500;
-  int coarsest_sweep_cells = 256;  // coarsest grids up to this size get symmetric GS sweeps instead of CG ...
-  int coarsest_sweeps = 8;         // forward + backward pairs at such a coarsest level
-  // ... when every cell's couplings are at most this fraction of its diagonal (sum_f w_f <= q (a + sum_f w_f)):
-  // GS then contracts by q per sweep. A near-rigid region (1e8 contrast) leaves q ~ 1 and its rigid mode
-  // unsolved by sweeps; the drum's V-cycle then stalled at factor 1 (CG needs <= cells iterations).
+  int coarsest_sweep_cells = 256;  // coarsest grids up to this size get symmetric GS sweeps instead of CG,
+  int coarsest_sweeps = 8;         // forward + backward pairs at such a coarsest level,
+  // except tiny ones (at most coarsest_cg_cells, CG then needs about as many iterations) whose cells'
+  // couplings carry more than coarsest_sweep_max_coupling of the diagonal: GS contracts by about that
+  // fraction per sweep, and a near-rigid core (1e8 contrast) left its mode unsolved, the drum's V-cycle
+  // stalling at factor 1. Larger coarsest grids keep the sweeps: CG there cost hundreds of iterations
+  // per V-cycle on thin grids (4x32 -> 2x16).
+  int coarsest_cg_cells = 16;
   double coarsest_sweep_max_coupling = 0.5;
 };
 

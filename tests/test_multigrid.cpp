@@ -258,6 +258,92 @@ TEST(Multigrid, PcgConvergesWithCoefficientJumpsOf1e8) {
   }
 }
 
+namespace mg_test {
+
+// The drum's geometry without jumps (perf's drum_uniform): cells outside radius 0.47 covered, a no-slip
+// staircase wall moving with rigid rotation, conductance 1e-2 and mass 1 inside.
+DiffusionSpec uniform_drum_scene() {
+  DiffusionSpec s;
+  s.covered = [](Real x, Real y) { return (x - 0.5) * (x - 0.5) + (y - 0.5) * (y - 0.5) > 0.47 * 0.47; };
+  s.eta = [](Real, Real) { return Real(1e-2); };
+  s.mass = [](Real, Real) { return Real(1); };
+  s.source = [](Real x, Real) { return std::sin(7 * x) + Real(0.5); };
+  s.wall = [](Real, Real y) { return -(y - 0.5); };
+  return s;
+}
+
+// Power iteration of the V-cycle's error propagation (zero rhs, random start, residual rescaled to 1
+// after each cycle so the slowest mode emerges without reaching round-off); worst factor over cycles
+// skip+1..cycles.
+Real asymptotic_cycle_factor(const Problem& p, const gf::Multigrid& mg, int cycles, int skip) {
+  const gf::Grid& g = p.op.grid;
+  std::mt19937 rng(7);
+  gf::Array3 x = random_field(g, rng, -1, 1), b = zeros_like(g), r = zeros_like(g), z = zeros_like(g);
+  p.op.residual(b, x, r);
+  Real scale = 1 / interior_norm(g, r), worst = 0;
+  for (int n = 1; n <= cycles; ++n) {
+    gf::par_for("test_rescale", g.interior(), KOKKOS_LAMBDA(int k, int j, int i) {
+      x(k, j, i) *= scale;
+      r(k, j, i) *= scale;
+    });
+    mg.vcycle(r, z);
+    add_into(g, z, x);
+    p.op.residual(b, x, r);
+    const Real factor = interior_norm(g, r);  // the residual was 1
+    if (n > skip) worst = std::fmax(worst, factor);
+    scale = 1 / factor;
+  }
+  return worst;
+}
+
+}  // namespace mg_test
+
+// The staircase wall of the drum: the V-cycle's asymptotic factor stays <= 0.2 on every grid (it was
+// 0.23, 0.30, 0.43 here and diverged at 1024^2 while fine cells next to a covered sibling were
+// interpolated from the neighbouring coarse cell alone), and PCG iterations do not grow.
+TEST(Multigrid, VcycleFactorOnTheDrumWallIsGridIndependent) {
+  std::vector<int> its;
+  for (int n : {64, 128, 256}) {
+    const Problem p = build_problem(unit_square(n), false, false, uniform_drum_scene());
+    gf::Multigrid mg;
+    mg.setup(p.op);
+    const Real factor = asymptotic_cycle_factor(p, mg, 20, 4);
+    gf::Array3 x = zeros_like(p.op.grid);
+    const gf::SolveStats st = solve(p, x, 1e-10);
+    std::printf("  uniform drum n=%d: asymptotic V-cycle factor %.4f, %d PCG iterations\n", n, factor,
+                st.iterations);
+    EXPECT_LE(factor, 0.2) << "n=" << n;
+    EXPECT_TRUE(st.converged) << "n=" << n;
+    EXPECT_LE(independent_rel_residual(p, x), 1e-10 + roundoff_floor(p, x)) << "n=" << n;
+    its.push_back(st.iterations);
+  }
+  EXPECT_LE(its.back(), its.front() + 2);
+  EXPECT_LE(its.back(), 12);
+}
+
+// 1e8 jumps on the drum: the near-rigid core's mode is what is left after a few cycles; the coarsest
+// level must solve it (symmetric GS sweeps there stalled the V-cycle at factor 1). PCG iterations stay
+// within a couple of each other on every grid.
+TEST(Multigrid, DrumWithJumpsNeitherStallsNorGrowsIterations) {
+  std::vector<int> its;
+  for (int n : {64, 128, 256}) {
+    const Problem p = build_problem(unit_square(n), false, false, drum_scene());
+    gf::Multigrid mg;
+    mg.setup(p.op);
+    gf::Array3 x = zeros_like(p.op.grid);
+    const std::vector<Real> h = mg_iteration(p, mg, x, 10);
+    const Real factor = worst_cycle_factor(h);
+    gf::Array3 y = zeros_like(p.op.grid);
+    const gf::SolveStats st = solve(p, y, 1e-10);
+    std::printf("  drum 1e8 n=%d: worst V-cycle factor %.4f over 10 cycles from zero, %d PCG iterations\n", n,
+                factor, st.iterations);
+    EXPECT_LE(factor, 0.7) << "n=" << n;
+    EXPECT_TRUE(st.converged) << "n=" << n;
+    its.push_back(st.iterations);
+  }
+  EXPECT_LE(*std::max_element(its.begin(), its.end()), *std::min_element(its.begin(), its.end()) + 2);
+}
+
 // A warm start from the solution of a nearby problem needs fewer iterations than a cold one.
 TEST(Multigrid, WarmStartSavesIterations) {
   const Problem p = build_problem(unit_square(128), false, false, drum_scene());

@@ -23,8 +23,8 @@ struct MultigridOptions {
   // except tiny ones (at most coarsest_cg_cells, CG then needs about as many iterations) whose cells'
   // couplings carry more than coarsest_sweep_max_coupling of the diagonal: GS contracts by about that
   // fraction per sweep, and a near-rigid core (1e8 contrast) left its mode unsolved, the drum's V-cycle
-  // stalling at factor 1. Larger coarsest grids keep the sweeps: CG there cost hundreds of iterations
-  // per V-cycle on thin grids (4x32 -> 2x16).
+  // stalling at factor 1. Larger coarsest grids keep the sweeps: CG on them made the thin-grid flow
+  // tests (4x32 -> 2x16 coarsest) several times slower.
   int coarsest_cg_cells = 16;
   double coarsest_sweep_max_coupling = 0.5;
 };

@@ -235,10 +235,11 @@ void jacobi_precondition(const Box& box, const Array3& inv_diag, const Array4& r
 Multigrid::Multigrid(const MultigridOptions& options) : options_(options) {
   if (options_.pre_sweeps < 0 || options_.post_sweeps < 0 || options_.min_coarse_cells < 2 ||
       options_.coarsest_max_iterations < 1 || !(options_.coarsest_rtol > 0) ||
-      !(options_.coarsest_sweep_max_coupling >= 0 && options_.coarsest_sweep_max_coupling <= 1)) {
+      !(options_.coarsest_sweep_max_coupling >= 0 && options_.coarsest_sweep_max_coupling <= 1) ||
+      options_.coarsest_direct_cells < 0) {
     throw InputError(
         "Multigrid: invalid options (sweeps >= 0, min_coarse_cells >= 2, coarsest limits > 0, "
-        "coarsest_sweep_max_coupling in [0, 1])");
+        "coarsest_sweep_max_coupling in [0, 1], coarsest_direct_cells >= 0)");
   }
 }
 
@@ -296,6 +297,8 @@ void Multigrid::setup(const CellOperator& op) {
   }
   const CellOperator& coarsest = levels_.back().op;
   const int cells = coarsest.grid.interior().size();
+  coarsest_direct_ = cells <= options_.coarsest_direct_cells && cells <= DenseCholesky::max_cells();
+  if (coarsest_direct_) coarsest_factor_.factor(coarsest);
   coarsest_by_sweeps_ = cells <= options_.coarsest_sweep_cells &&
                         (cells > options_.coarsest_cg_cells ||
                          max_coupling_fraction(coarsest) <= options_.coarsest_sweep_max_coupling);
@@ -342,6 +345,10 @@ void Multigrid::smooth(const Level& lv, const Array3& b, const Array3& x, const 
 }
 
 void Multigrid::solve_coarsest(const Level& lv, const Array3& b, const Array3& x) const {
+  if (coarsest_direct_) {
+    coarsest_factor_.solve(b, x);
+    return;
+  }
   const Box box = lv.op.grid.interior();
   set_zero(box, x);
   if (coarsest_by_sweeps_) {

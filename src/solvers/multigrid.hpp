@@ -2,12 +2,14 @@
 // Geometric multigrid V-cycle for CellOperator on the cell-centred hierarchy (2x2 cells -> 1),
 // meant as the preconditioner of CG. Symmetric by construction (red-black Gauss-Seidel pre-sweeps
 // mirrored by black-red post-sweeps, restriction = transpose of the prolongation, SPD rediscretised
-// coarse operators, coarsest level solved by CG to round-off), so it is a valid CG preconditioner.
+// coarse operators, coarsest level solved exactly by a dense factor when small, else by CG to
+// round-off or a fixed number of symmetric sweeps), so it is a valid CG preconditioner.
 // The prolongation is operator-dependent (bilinear for constant coefficients, follows the coupling
 // across jumps): with plain bilinear interpolation PCG stalled at 1e8 contrasts.
 #include <vector>
 
 #include "solvers/cell_operator.hpp"
+#include "solvers/dense_cholesky.hpp"
 #include "solvers/pcg.hpp"
 
 namespace gf {
@@ -27,6 +29,10 @@ struct MultigridOptions {
   // tests (4x32 -> 2x16 coarsest) several times slower.
   int coarsest_cg_cells = 16;
   double coarsest_sweep_max_coupling = 0.5;
+  // Coarsest grids up to this many cells are solved exactly by a dense Cholesky factor (one launch;
+  // factor cost n^3/6 per setup, 0.35 Mflop at 128), which takes precedence over sweeps and CG.
+  // 0 disables it.
+  int coarsest_direct_cells = 128;
 };
 
 class Multigrid {
@@ -60,6 +66,8 @@ class Multigrid {
   MultigridOptions options_;
   std::vector<Level> levels_;
   bool coarsest_by_sweeps_ = false;  // decided in setup from the coarsest operator
+  bool coarsest_direct_ = false;     // coarsest level solved by coarsest_factor_
+  DenseCholesky coarsest_factor_;
   mutable PcgWorkspace coarsest_ws_;  // sized in setup, so pcg's reserve never allocates in vcycle
 };
 

@@ -549,7 +549,8 @@ TEST(Pcg, ZeroRightHandSideGivesZero) {
 // Sizes that are not powers of two: coarsening stops at the first odd size (96x80 -> 6x5), whose
 // level CG solves; a fully odd grid has one level and the "V-cycle" is that CG solve.
 TEST(Multigrid, NonPowerOfTwoGrids) {
-  for (auto [nx, ny, levels] : {std::tuple<int, int, int>{96, 80, 5}, {45, 45, 1}}) {
+  // 96x80 coarsens to 12x10, which the dense factor solves (<= 128 cells); 45x45 cannot coarsen.
+  for (auto [nx, ny, levels] : {std::tuple<int, int, int>{96, 80, 4}, {45, 45, 1}}) {
     gf::Grid g = unit_square(nx);
     g.ny = ny;
     g.dy = Real(1) / ny;
@@ -567,4 +568,51 @@ TEST(Multigrid, NonPowerOfTwoGrids) {
     EXPECT_LE(st.iterations, 15);
     EXPECT_LE(independent_rel_residual(p, x), 1e-10 + roundoff_floor(p, x));
   }
+}
+
+// A random right-hand side on the live cells (covered ones keep b = 0).
+mg_test::Problem with_random_rhs(mg_test::Problem p, unsigned seed) {
+  auto bh = Kokkos::create_mirror_view(p.b);
+  auto ah = Kokkos::create_mirror_view(p.op.a);
+  Kokkos::deep_copy(ah, p.op.a);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<Real> u(-1, 1);
+  const gf::Box in = p.op.grid.interior();
+  for (int j = in.jl; j < in.ju; ++j)
+    for (int i = in.il; i < in.iu; ++i) bh(0, j, i) = u(rng);
+  Kokkos::deep_copy(p.b, bh);
+  return p;
+}
+
+// The coarsest-level factor solves A x = b exactly: residual at the round-off floor of evaluating
+// A x (host face assembly) on random 1e8-contrast operators with covered cells, periodic in either
+// direction, including 1- and 2-cell periodic widths where several faces join the same two cells.
+TEST(DenseCholesky, SolvesSmallOperatorsExactly) {
+  const std::tuple<int, int, bool, bool> shapes[] = {{7, 5, false, false}, {8, 6, true, false}, {6, 9, false, true},
+                                                     {4, 4, true, true},   {2, 5, true, false}, {1, 6, true, true},
+                                                     {12, 10, true, true}};
+  unsigned seed = 11;
+  for (const auto& [nx, ny, px, py] : shapes) {
+    const mg_test::Problem p = with_random_rhs(mg_test::random_problem(nx, ny, px, py, seed), seed);
+    ++seed;
+    gf::DenseCholesky chol;
+    chol.factor(p.op);
+    gf::Array3 x = mg_test::zeros_like(p.op.grid);
+    chol.solve(p.b, x);
+    const Real res = mg_test::independent_rel_residual(p, x), floor = mg_test::roundoff_floor(p, x);
+    std::printf("  %dx%d periodic (%d, %d): rel residual %.2e (round-off floor %.2e)\n", nx, ny, int(px), int(py), res,
+                floor);
+    EXPECT_LE(res, 100 * floor + 1e-13) << nx << "x" << ny;
+  }
+}
+
+// A V-cycle whose hierarchy is a single level the factor solves is the exact inverse.
+TEST(Multigrid, SingleDirectLevelIsAnExactSolve) {
+  const mg_test::Problem p = with_random_rhs(mg_test::random_problem(11, 9, false, true, 5), 5);
+  gf::Multigrid mg;
+  mg.setup(p.op);
+  ASSERT_EQ(mg.num_levels(), 1);
+  gf::Array3 x = mg_test::zeros_like(p.op.grid);
+  mg.vcycle(p.b, x);
+  EXPECT_LE(mg_test::independent_rel_residual(p, x), 100 * mg_test::roundoff_floor(p, x) + 1e-13);
 }

@@ -1,5 +1,6 @@
 #include "solvers/multigrid.hpp"
 
+#include <algorithm>
 #include <string>
 
 #include "core/errors.hpp"
@@ -261,6 +262,9 @@ void Multigrid::allocate(const CellOperator& op) {
   while (true) {
     const Grid& g = levels_.back().op.grid;
     if (g.nx % 2 != 0 || g.ny % 2 != 0 || g.nx / 2 < m || g.ny / 2 < m) break;
+    // A level the dense factor solves exactly is coarse enough: coarser levels of a curved wall
+    // (the drum 4 or 2 cells across) approximate it badly, 16x16 drums took 105-174 PCG iterations.
+    if (g.nx * g.ny <= std::min(options_.coarsest_direct_cells, DenseCholesky::max_cells())) break;
     Grid c = g;
     c.nx = g.nx / 2;
     c.ny = g.ny / 2;

@@ -3,8 +3,11 @@
 
 Usage: /usr/bin/python3 scripts/plot_tumbler.py OUT_DIR [CASE_NAME] [SNAPSHOT.h5]
 Writes into OUT_DIR: figure1.png (c = phi/Phi, scale 0..1), figure2.png (Phi, scale 0.6..0.66),
-profiles.csv (azimuthally averaged c(r) and Phi(r) of the bed, r/R bins), and prints the checks of
-issue 5 (core, ring, wall, packing, surface angle). Uses the last snapshot unless one is given.
+profiles.csv (azimuthally averaged c(r) and Phi(r) of the bed, r/R bins), segregation_index.csv
+(the index over every snapshot of the run: standard deviation of c over the bed, mass-weighted,
+divided by its fully segregated value sqrt(cm (1 - cm))), and prints the checks of issue 5 (core,
+ring, wall, packing, surface angle, flowing-layer thickness). Uses the last snapshot unless one is
+given. scripts/tumbler_grid_study.py uses its functions.
 """
 import csv
 import glob
@@ -29,13 +32,11 @@ def load(path):
     return d
 
 
-def main():
-    out = sys.argv[1]
-    case = sys.argv[2] if len(sys.argv) > 2 else "tumbler"
-    snap = sys.argv[3] if len(sys.argv) > 3 else sorted(glob.glob(os.path.join(out, case + "_[0-9]*.h5")))[-1]
-    d = load(snap)
-    X, Y = np.meshgrid(d["x"], d["y"])
-    r = np.hypot(X, Y)
+def snapshots(out, case="tumbler"):
+    return sorted(glob.glob(os.path.join(out, case + "_[0-9]*.h5")))
+
+
+def drum_radius(out):
     R = 0.05
     run_toml = os.path.join(out, "run.toml")
     if os.path.exists(run_toml):  # the drum radius as the run had it
@@ -43,8 +44,66 @@ def main():
         m = re.search(r"^\s*radius\s*=\s*([0-9.eE+-]+)", open(run_toml).read(), re.M)
         if m:
             R = float(m.group(1))
+    return R
+
+
+def bed_mask(d):
+    """Cells of the bed: inside the drum and denser than 0.3 (the dilute cloud above is not bed)."""
+    return (d["volume_fraction"] > 0) & (d["Phi"] > 0.3)
+
+
+def radial_profile(d, R, nbins):
+    """Mass-weighted mean c and mean Phi of the bed in nbins rings of r/R."""
+    X, Y = np.meshgrid(d["x"], d["y"])
+    r = np.hypot(X, Y)
+    bed = bed_mask(d)
+    edges = np.linspace(0, R, nbins + 1)
+    rows = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        m = bed & (r >= a) & (r < b)
+        w = (d["Phi"] * d["volume_fraction"])[m]
+        rows.append(((a + b) / 2 / R, float((d["c"][m] * w).sum() / w.sum()) if w.sum() > 0 else float("nan"),
+                     float(d["Phi"][m].mean()) if m.any() else float("nan"), int(m.sum())))
+    return rows
+
+
+def segregation_index(d):
+    """Mass-weighted standard deviation of c over the bed over its fully segregated value."""
+    bed = bed_mask(d)
+    w = (d["Phi"] * d["volume_fraction"])[bed]
+    c = d["c"][bed]
+    cm = (w * c).sum() / w.sum()
+    return float(np.sqrt((w * (c - cm) ** 2).sum() / w.sum()) / np.sqrt(cm * (1 - cm)))
+
+
+def flowing_layer(d, R):
+    """Thickness of the agitated layer (T > 1e-6 m^2/s^2) on the vertical through the drum centre:
+    cells counted from the top bed cell down, times the cell height; and that cell count."""
+    i = int(np.argmin(np.abs(d["x"])))
+    bed = bed_mask(d)[:, i]
+    col = np.where(bed)[0]
+    if col.size == 0:
+        return float("nan"), 0
+    n = 0
+    for j in col[::-1]:
+        if d["T"][j, i] > 1e-6:
+            n += 1
+        else:
+            break
+    dy = d["y"][1] - d["y"][0]
+    return n * dy, n
+
+
+def main():
+    out = sys.argv[1]
+    case = sys.argv[2] if len(sys.argv) > 2 else "tumbler"
+    snap = sys.argv[3] if len(sys.argv) > 3 else snapshots(out, case)[-1]
+    d = load(snap)
+    X, Y = np.meshgrid(d["x"], d["y"])
+    r = np.hypot(X, Y)
+    R = drum_radius(out)
     inside = d["volume_fraction"] > 0
-    bed = inside & (d["Phi"] > 0.3)
+    bed = bed_mask(d)
     extent = [d["x"][0], d["x"][-1], d["y"][0], d["y"][-1]]
     for name, field, lo, hi, label in (("figure1.png", d["c"], 0.0, 1.0, "c = phi / Phi"),
                                        ("figure2.png", d["Phi"], 0.6, 0.66, "Phi")):
@@ -58,14 +117,7 @@ def main():
         fig.tight_layout()
         fig.savefig(os.path.join(out, name), dpi=120)
         plt.close(fig)
-    # Azimuthal averages over the bed, 20 radial bins.
-    edges = np.linspace(0, R, 21)
-    rows = []
-    for a, b in zip(edges[:-1], edges[1:]):
-        m = bed & (r >= a) & (r < b)
-        w = (d["Phi"] * d["volume_fraction"])[m]
-        rows.append(((a + b) / 2 / R, float((d["c"][m] * w).sum() / w.sum()) if w.sum() > 0 else float("nan"),
-                     float(d["Phi"][m].mean()) if m.any() else float("nan"), int(m.sum())))
+    rows = radial_profile(d, R, 20)  # azimuthal averages over the bed, 20 radial bins
     with open(os.path.join(out, "profiles.csv"), "w", newline="") as f:
         wr = csv.writer(f)
         wr.writerow(["r_over_R", "c_mean", "Phi_mean", "cells"])
@@ -98,6 +150,16 @@ def main():
     if len(xs) > 2:
         slope = np.polyfit(xs, ys, 1)[0]
         print(f"free-surface angle:               {math.degrees(math.atan(abs(slope))):.1f} deg")
+    thick, ncells = flowing_layer(d, R)
+    print(f"flowing layer at the centre:      {1000 * thick:.1f} mm ({ncells} cells, T > 1e-6), R = {1000 * R:.0f} mm")
+    # Segregation index over the run, from every snapshot (also for runs that predate the column).
+    with open(os.path.join(out, "segregation_index.csv"), "w", newline="") as f:
+        wr = csv.writer(f)
+        wr.writerow(["time", "segregation_index"])
+        for s in snapshots(out, case):
+            ds = load(s)
+            wr.writerow([ds["time"], segregation_index(ds)])
+    print(f"segregation index:                {segregation_index(d):.3f}   (0 mixed, 1 fully segregated)")
 
 
 if __name__ == "__main__":

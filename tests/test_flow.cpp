@@ -300,3 +300,34 @@ TEST(FlowSegregation, MixedZonePacksDenserThanAPureBedAndBoundsHold) {
   EXPECT_GT(mixed, 0);
   EXPECT_GT(c[0], 0.9);  // small particles collect at the bottom (from c = 0.5)
 }
+
+// history.csv's segregation index: 0 for the mixed start, 1 when every bed cell is pure, and the
+// mass-weighted standard deviation over sqrt(cm (1 - cm)) for a two-valued state (host formula).
+TEST(FlowSegregation, SegregationIndexIsZeroMixedAndOneSegregated) {
+  auto s = build("segregation-packing", {"grid.ny=16"});
+  auto& f = dynamic_cast<gf::FlowScene<true>&>(*s);
+  EXPECT_NEAR(f.segregation_index(), 0.0, 1e-7);
+  const gf::Grid g = f.state().grid;
+  auto U = Kokkos::create_mirror_view(f.state().U);
+  Kokkos::deep_copy(U, f.state().U);
+  for (const double c_lo : {1.0, 0.75}) {
+    double w = 0, wc = 0, wcc = 0;
+    for (int j = g.ng; j < g.ng + g.ny; ++j)
+      for (int i = g.ng; i < g.ng + g.nx; ++i) {
+        const double Phi = U(gf::flow::kPhi, 0, j, i), c = j < g.ng + g.ny / 2 ? c_lo : 1 - c_lo;
+        U(gf::flow::kSmall, 0, j, i) = c * Phi;
+        if (Phi > 0.3) {
+          w += Phi;
+          wc += Phi * c;
+          wcc += Phi * c * c;
+        }
+      }
+    Kokkos::deep_copy(f.state().U, U);
+    const double cm = wc / w, expected = std::sqrt((wcc / w - cm * cm) / (cm * (1 - cm)));
+    std::printf("  c = %.2f below, %.2f above: index %.6f (host %.6f)\n", c_lo, 1 - c_lo, f.segregation_index(), expected);
+    EXPECT_NEAR(f.segregation_index(), expected, 1e-12);
+    if (c_lo == 1.0) {
+      EXPECT_NEAR(expected, 1.0, 1e-12);
+    }
+  }
+}

@@ -330,13 +330,46 @@ std::vector<io::FieldData> FlowScene<kSeg>::output_fields() const {
 
 template <bool kSeg>
 std::vector<std::string> FlowScene<kSeg>::extra_columns() const {
-  return {"viscous_iterations", "viscous_residual", "conduction_iterations", "conduction_residual"};
+  std::vector<std::string> c = {"viscous_iterations", "viscous_residual", "conduction_iterations",
+                                "conduction_residual"};
+  if constexpr (kSeg) c.push_back("segregation_index");
+  return c;
 }
 
 template <bool kSeg>
 std::vector<double> FlowScene<kSeg>::extra_values() const {
-  return {double(stats_.viscous_iterations), stats_.viscous_residual, double(stats_.conduction_iterations),
-          stats_.conduction_residual};
+  std::vector<double> v = {double(stats_.viscous_iterations), stats_.viscous_residual,
+                           double(stats_.conduction_iterations), stats_.conduction_residual};
+  if constexpr (kSeg) v.push_back(segregation_index());
+  return v;
+}
+
+// Mass-weighted standard deviation of c over the bed (Phi > 0.3: the dilute cloud above is not
+// bed), divided by its value sqrt(cm (1 - cm)) when every cell is pure: 0 mixed, 1 segregated.
+template <bool kSeg>
+double FlowScene<kSeg>::segregation_index() const {
+  if constexpr (!kSeg) {
+    return 0;
+  } else {
+    const Array4 U = state_.U;
+    const bool drum = setup_.drum;
+    const Array3 kap = eb_.kappa;
+    const Box in = state_.grid.interior();
+    const auto weight = KOKKOS_LAMBDA(int k, int j, int i) {
+      const Real Phi = U(kPhi, k, j, i);
+      return Phi > Real(0.3) ? (drum ? kap(k, j, i) : Real(1)) * Phi : Real(0);
+    };
+    const double w = sum_over("flow_bed_mass", in, weight);
+    const double wc = sum_over("flow_bed_small_mass", in, KOKKOS_LAMBDA(int k, int j, int i) {
+      return weight(k, j, i) > 0 ? weight(k, j, i) * U(kSmall, k, j, i) / U(kPhi, k, j, i) : Real(0);
+    });
+    const double wcc = sum_over("flow_bed_small_moment", in, KOKKOS_LAMBDA(int k, int j, int i) {
+      return weight(k, j, i) > 0 ? weight(k, j, i) * sqr(U(kSmall, k, j, i) / U(kPhi, k, j, i)) : Real(0);
+    });
+    if (!(w > 0)) return 0;
+    const double cm = wc / w, pure = cm * (1 - cm);
+    return pure > 0 ? std::sqrt(std::fmax(wcc / w - cm * cm, 0.0) / pure) : 0.0;
+  }
 }
 
 template <bool kSeg>

@@ -40,6 +40,7 @@ class FlowScene final : public Scene {
   std::vector<io::FieldData> output_fields() const override;
   std::vector<std::string> extra_columns() const override;
   std::vector<double> extra_values() const override;
+  double segregation_index() const;  // 0 mixed .. 1 fully segregated (segregation scenes)
   std::optional<ErrorNorms> error_vs_exact() const override;
   // Phi in [0, Phimax(c)), T >= 0 and 0 <= phi <= Phi, to round-off; names the first bad cell.
   std::optional<std::string> check_state() const override;

@@ -2,6 +2,8 @@
 // mass to round-off, bounds hold in every cell at every step, and the moving wall drags the bed.
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include <algorithm>
 #include <cmath>
 
@@ -47,15 +49,9 @@ int run_scanning(Tumbler& s, double t_end) {
 
 }  // namespace
 
-TEST(Tumbler, CoarseDrumConservesMassKeepsBoundsAndTheWallDragsTheBed) {
-  auto sp = build_tumbler({"grid.nx=24", "grid.ny=24"});
-  auto& s = dynamic_cast<Tumbler&>(*sp);
-  const auto d0 = s.diagnostics();
-  ASSERT_EQ(run_scanning(s, 0.3), 0);
-  const auto d1 = s.diagnostics();
-  EXPECT_NEAR(d1.total_mass, d0.total_mass, 1e-12 * d0.total_mass);
-  EXPECT_NEAR(d1.total_small, d0.total_small, 1e-12 * d0.total_small);
-  // Below the flowing layer the bed turns with the drum: speed / (|omega| r) close to 1.
+// Median over the deep bed (below y = -0.3 R, r > 0.3 R, Phi > 0.6, uncut cells) of the speed over
+// the drum's |omega| r.
+double deep_bed_speed_ratio(Tumbler& s) {
   s.update_primitives();
   const auto& g = s.state().grid;
   auto W = Kokkos::create_mirror_view_and_copy(gf::HostSpace(), s.primitives());
@@ -68,12 +64,47 @@ TEST(Tumbler, CoarseDrumConservesMassKeepsBoundsAndTheWallDragsTheBed) {
       if (kap(0, j, i) < 1 || W(gf::flow::wPhi, 0, j, i) < 0.6 || y > -0.3 * R || r < 0.3 * R) continue;
       ratio.push_back(std::hypot(W(gf::flow::wUx, 0, j, i), W(gf::flow::wUy, 0, j, i)) / (om * r));
     }
-  ASSERT_GT(ratio.size(), 10u);
+  EXPECT_GT(ratio.size(), 10u);
+  if (ratio.empty()) return -1;
   std::sort(ratio.begin(), ratio.end());
-  const double median = ratio[ratio.size() / 2];
-  std::printf("tumbler 24x24, t = 0.3 s: bed speed / drum speed, median over %zu deep cells: %.3f\n", ratio.size(),
-              median);
+  std::printf("  median over %zu deep cells\n", ratio.size());
+  return ratio[ratio.size() / 2];
+}
+
+TEST(Tumbler, CoarseDrumConservesMassKeepsBoundsAndTheWallDragsTheBed) {
+  auto sp = build_tumbler({"grid.nx=24", "grid.ny=24"});
+  auto& s = dynamic_cast<Tumbler&>(*sp);
+  const auto d0 = s.diagnostics();
+  ASSERT_EQ(run_scanning(s, 0.3), 0);
+  const auto d1 = s.diagnostics();
+  EXPECT_NEAR(d1.total_mass, d0.total_mass, 1e-12 * d0.total_mass);
+  EXPECT_NEAR(d1.total_small, d0.total_small, 1e-12 * d0.total_small);
+  // Below the flowing layer the bed turns with the drum: speed / (|omega| r) close to 1.
+  const double median = deep_bed_speed_ratio(s);
+  std::printf("tumbler 24x24, t = 0.3 s: bed speed / drum speed %.3f\n", median);
   EXPECT_NEAR(median, 1.0, 0.1);
+}
+
+// Coulomb wall: without friction (mu = 0) the drum slides past the bed, which stays at rest; with
+// mu = 0.5 the traction needed to spin the bed up (within 0.1 s) is far below mu p, so it sticks like no-slip.
+// Bounds and conservation as for no-slip.
+TEST(Tumbler, CoulombWallSlidesWithoutFrictionAndSticksWithIt) {
+  for (const char* mu : {"tumbler.wall_friction_coefficient=0", "tumbler.wall_friction_coefficient=0.5"}) {
+    auto sp = build_tumbler({"grid.nx=24", "grid.ny=24", "tumbler.wall_friction=coulomb", mu});
+    auto& s = dynamic_cast<Tumbler&>(*sp);
+    const auto d0 = s.diagnostics();
+    ASSERT_EQ(run_scanning(s, 0.1), 0) << mu;
+    const auto d1 = s.diagnostics();
+    EXPECT_NEAR(d1.total_mass, d0.total_mass, 1e-12 * d0.total_mass);
+    EXPECT_NEAR(d1.total_small, d0.total_small, 1e-12 * d0.total_small);
+    const double median = deep_bed_speed_ratio(s);
+    std::printf("coulomb wall, %s, t = 0.1 s: bed speed / drum speed %.3f\n", mu, median);
+    if (std::string(mu).back() == '0') {
+      EXPECT_LT(median, 0.1) << mu;
+    } else {
+      EXPECT_NEAR(median, 1.0, 0.1) << mu;
+    }
+  }
 }
 
 TEST(Tumbler, ExtremeVariantFastRotationAndStrongSegregationStaysBoundedAndConservative) {

@@ -18,6 +18,10 @@ void declare_tumbler(config::Schema& s) {
       .above(0.0).below(1.0);
   s.real("tumbler.rotation_rps", 0.05, "rotation rate [rev/s]").non_negative();
   s.choice("tumbler.direction", "clockwise", {"clockwise", "counterclockwise"}, "sense of rotation");
+  s.choice("tumbler.wall_friction", "noslip", {"noslip", "coulomb"},
+           "drum wall: no-slip with the wall velocity, or Coulomb friction (tangential traction <= mu p)");
+  s.real("tumbler.wall_friction_coefficient", 0.5, "Coulomb wall friction coefficient mu (wall_friction = coulomb)")
+      .non_negative();
 }
 
 std::unique_ptr<Scene> build_tumbler(const config::Params& p) {
@@ -35,6 +39,8 @@ std::unique_ptr<Scene> build_tumbler(const config::Params& p) {
   f.drum_wall = CircleWall{0, 0, R};
   const Real sense = p.str("tumbler.direction") == "clockwise" ? -1 : 1;
   f.omega = sense * 2 * 3.14159265358979323846 * p.real("tumbler.rotation_rps");
+  f.wall_coulomb = p.str("tumbler.wall_friction") == "coulomb";
+  f.wall_friction_coefficient = p.real("tumbler.wall_friction_coefficient");
   auto s = std::make_unique<FlowScene<true>>(f);
   // Lithostatic bed at rest below the surface y_s, mixed (c = 0.5): Phi from the pressure at depth.
   const Real c = p.real("initial.c"), ys = -R + 2 * R * p.real("tumbler.fill_height");

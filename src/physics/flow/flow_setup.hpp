@@ -35,6 +35,10 @@ struct FlowSetup {
   bool drum = false;
   CircleWall drum_wall{0, 0, 1};
   Real omega = 0;
+  // Drum wall friction: no-slip (default), or Coulomb: the tangential wall traction is at most
+  // wall_friction_coefficient * p (sliding beyond), the wall stays impermeable either way.
+  bool wall_coulomb = false;
+  Real wall_friction_coefficient = 0.5;
   // Segregation (compiled in only when the scene asks for it).
   bool segregation = false;
   Real S0 = 1.5;

@@ -29,7 +29,8 @@ struct ViscousForce {
   bool symmetric;
   bool periodic[2];
   bool eb = false, homogeneous = true;
-  Array3 kappa, ax, ay, wall_w, wall_ux, wall_uy;
+  bool coulomb = false;
+  Array3 kappa, ax, ay, wall_w, wall_wt, wall_ux, wall_uy, wnx, wny;
 
   KOKKOS_INLINE_FUNCTION Real aperture(int d, int k, int j, int i) const {
     return eb ? (d == 0 ? ax(k, j, i) : ay(k, j, i)) : Real(1);
@@ -65,10 +66,19 @@ struct ViscousForce {
         }
       }
     }
-    if (eb && wall_w(k, j, i) > 0) {  // friction with the moving drum wall (no-slip)
+    if (eb && wall_w(k, j, i) > 0) {  // friction with the moving drum wall
       const Real w = wall_w(k, j, i);
-      fx += w * (V(0, k, j, i) - (homogeneous ? Real(0) : wall_ux(k, j, i)));
-      fy += w * (V(1, k, j, i) - (homogeneous ? Real(0) : wall_uy(k, j, i)));
+      const Real sx = V(0, k, j, i) - (homogeneous ? Real(0) : wall_ux(k, j, i));
+      const Real sy = V(1, k, j, i) - (homogeneous ? Real(0) : wall_uy(k, j, i));
+      if (coulomb) {  // w on the normal part, wall_wt on the tangential part
+        const Real nx = wnx(k, j, i), ny = wny(k, j, i), wt = wall_wt(k, j, i);
+        const Real sn = sx * nx + sy * ny;
+        fx += w * sn * nx + wt * (sx - sn * nx);
+        fy += w * sn * ny + wt * (sy - sn * ny);
+      } else {
+        fx += w * sx;
+        fy += w * sy;
+      }
     }
     if (!symmetric) return;
     // Nodes at the four corners: node (ia, jb) is the lower-left corner of cell (ia, jb).
@@ -105,6 +115,7 @@ FlowViscousSolver::FlowViscousSolver(const FlowSetup& setup, const EBGeometry& e
   const Grid& g = setup.grid;
   if (setup.drum) {
     wall_w_ = Array3("visc_wall_w", g.nk(), g.nj(), g.ni());
+    wall_wt_ = Array3("visc_wall_wt", g.nk(), g.nj(), g.ni());
     wall_ux_ = Array3("visc_wall_ux", g.nk(), g.nj(), g.ni());
     wall_uy_ = Array3("visc_wall_uy", g.nk(), g.nj(), g.ni());
   }
@@ -211,6 +222,10 @@ void FlowViscousSolver::apply_momentum(const Array4& x, const Array4& y, bool ho
     vf.ax = eb_.ax;
     vf.ay = eb_.ay;
     vf.wall_w = wall_w_;
+    vf.wall_wt = wall_wt_;
+    vf.coulomb = setup_.wall_coulomb;
+    vf.wnx = eb_.wnx;
+    vf.wny = eb_.wny;
     vf.wall_ux = wall_ux_;
     vf.wall_uy = wall_uy_;
   }
@@ -250,9 +265,11 @@ void FlowViscousSolver::set_coefficients(const Array4& W, Real dt) {
   });
   if (setup_.drum) {
     const EBGeometry eb = eb_;
-    const Array3 ww = wall_w_, wux = wall_ux_, wuy = wall_uy_;
+    const Array3 ww = wall_w_, wwt = wall_wt_, wux = wall_ux_, wuy = wall_uy_;
     const CircleWall wall = setup_.drum_wall;
     const Real om = setup_.omega, hmin = Real(0.1) * (g.dx < g.dy ? g.dx : g.dy);
+    const bool coulomb = setup_.wall_coulomb;
+    const Real mu = setup_.wall_friction_coefficient;
     par_for("visc_eb_coefficients", g.all(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
       const Real kap = eb.kappa(k, j, i);
       if (kap <= 0) {  // covered: an identity row, decoupled by zero apertures
@@ -268,8 +285,19 @@ void FlowViscousSolver::set_coefficients(const Array4& W, Real dt) {
         ww(k, j, i) = eta(k, j, i) * L / max2(dist, hmin);
         wux(k, j, i) = -om * (eb.wcy(k, j, i) - wall.yc);
         wuy(k, j, i) = om * (eb.wcx(k, j, i) - wall.xc);
+        wwt(k, j, i) = ww(k, j, i);
+        if (coulomb) {
+          // Tangential slip at the start of the step; below 1e-9 m/s it is sticking (no-slip).
+          const Real nx = eb.wnx(k, j, i), ny = eb.wny(k, j, i);
+          const Real sx = W(wUx, k, j, i) - wux(k, j, i), sy = W(wUy, k, j, i) - wuy(k, j, i);
+          const Real sn = sx * nx + sy * ny;
+          const Real slip = kmath::sqrt(sqr(sx - sn * nx) + sqr(sy - sn * ny));
+          const Real kc = mu * max2(W(wP, k, j, i), Real(0)) * L / max2(slip, Real(1e-9));
+          wwt(k, j, i) = min2(ww(k, j, i), kc);
+        }
       } else {
         ww(k, j, i) = 0;
+        wwt(k, j, i) = 0;
       }
     });
   }
@@ -288,15 +316,19 @@ void FlowViscousSolver::set_coefficients(const Array4& W, Real dt) {
     const bool dxl = dir_lo[0], dxh = dir_hi[0], dyl = dir_lo[1], dyh = dir_hi[1];
     const bool drum = setup_.drum;
     const EBGeometry eb = eb_;
-    const Array3 ww = wall_w_;
+    const Array3 ww = wall_w_, wwt = wall_wt_;
+    const bool coulomb = setup_.wall_coulomb;
     par_for("visc_prec_coefficients", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
       if (drum) {
         wx(k, j, i) = fxn * Real(0.5) * (eta(k, j, i - 1) + eta(k, j, i)) * g.dy / g.dx * eb.ax(k, j, i);
         wy(k, j, i) = fyn * Real(0.5) * (eta(k, j - 1, i) + eta(k, j, i)) * g.dx / g.dy * eb.ay(k, j, i);
         wx(k, j, i + 1) = fxn * Real(0.5) * (eta(k, j, i) + eta(k, j, i + 1)) * g.dy / g.dx * eb.ax(k, j, i + 1);
         wy(k, j + 1, i) = fyn * Real(0.5) * (eta(k, j, i) + eta(k, j + 1, i)) * g.dx / g.dy * eb.ay(k, j + 1, i);
-        a(k, j, i) = m(k, j, i) + ww(k, j, i);
-        if (aw.extent(0) > 0) aw(k, j, i) = ww(k, j, i);
+        // Wall friction on this component: normal part n_c^2 w, tangential part (1 - n_c^2) w_t.
+        const Real nc = c == 0 ? eb.wnx(k, j, i) : eb.wny(k, j, i);
+        const Real wall = coulomb ? ww(k, j, i) * nc * nc + wwt(k, j, i) * (1 - nc * nc) : ww(k, j, i);
+        a(k, j, i) = m(k, j, i) + wall;
+        if (aw.extent(0) > 0) aw(k, j, i) = wall;
         return;
       }
       wx(k, j, i) = fxn * Real(0.5) * (eta(k, j, i - 1) + eta(k, j, i)) * g.dy / g.dx;

@@ -27,6 +27,8 @@ class FlowViscousSolver {
   // With a drum (setup.drum), eb is its cut-cell geometry: faces count by their open aperture, nodes
   // touching covered cells drop out, and each cut cell feels the moving wall through a friction term
   // eta L |u - u_wall|^2 / (2 d) in E (d: centroid-to-wall distance), covered cells are identity rows.
+  // Coulomb walls (setup.wall_coulomb) replace the tangential part by k_t |u_t - u_wall,t|^2 / 2 with
+  // k_t = min(eta L / d, mu p L / |slip|), slip and p lagged from the start of the step.
   FlowViscousSolver(const FlowSetup& setup, const EBGeometry& eb);
 
   // Boundary values of the velocity in W's ghost cells (components wUx, wUy): no-slip walls give the
@@ -45,7 +47,10 @@ class FlowViscousSolver {
 
   FlowSetup setup_;
   EBGeometry eb_;
-  Array3 wall_w_, wall_ux_, wall_uy_;  // drum: wall friction coefficient and wall velocity per cut cell
+  // Drum, per cut cell: friction coefficients normal (impermeability) and tangential to the wall,
+  // and the wall velocity. No-slip: both equal; Coulomb: the tangential one lagged so that the
+  // traction is at most mu p L.
+  Array3 wall_w_, wall_wt_, wall_ux_, wall_uy_;
   Array3 eta_, lambda_, mass_;
   Array4 vel_, rhs_, force_, T_, rhsT_;
   CellOperator prec_op_[2], cond_op_;

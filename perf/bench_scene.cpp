@@ -1,6 +1,5 @@
-// Whole time steps of the scenes in src/ through their public interface, as the run loop drives
-// them. Only the advection scene exists in main so far; the flow and segregation scenes get their
-// benchmark here when they are merged (none is faked meanwhile).
+// Whole time steps of the advection scene through its public interface, as the run loop drives it
+// (the flow and segregation scenes: bench_flow_scenes.cpp).
 #include "perf/bench_common.hpp"
 #include "physics/advection_scene.hpp"
 

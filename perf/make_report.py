@@ -39,7 +39,7 @@ def parse_name(run_name):
     for p in parts[1:]:
         if ":" in p:
             k, v = p.split(":", 1)
-            if k in ("n", "pattern", "case"):  # not iterations:1 and the like
+            if k in ("n", "pattern", "case", "stress", "seg"):  # not iterations:1 and the like
                 params[k] = int(v)
     return parts[0], params
 
@@ -194,6 +194,28 @@ def report(out_dir):
                       f"{fmt(seconds(v1) * 1e3 if v1 else None)} | {fmt(seconds(v2) * 1e3)} | "
                       f"{fmt(s2['pcg_iterations']) if s2 else '-'} | {fmt(seconds(s1) * 1e3 if s1 else None)} | "
                       f"{fmt(seconds(s2) * 1e3 if s2 else None)} |")
+    md.append("")
+
+    # Flow and segregation scene steps.
+    md += ["### Scene steps: flow, segregation, tumbler (ms per step, medians)", "",
+           "Scenes built from their case files by the registry (`perf/bench_flow_scenes.cpp`), timed after a "
+           "spin-up; its: viscous CG iterations of the last timed step.", "",
+           "| scene | grid | variant | ms 1 thr | ms 2 thr | 2/1 speedup | Mcells/s 1 thr | its |",
+           "|---|---|---|---|---|---|---|---|"]
+    scene_rows = [("scene_step_tumbler", "stress", {0: "symmetric stress (default)", 1: "gradient stress"}, 1),
+                  ("scene_step_dam_break", "seg", {0: "segregation off", 1: "segregation on"}, 2),
+                  ("scene_step_segregation_frozen", None, {None: "frozen flow"}, 1)]
+    for base, key, variants, aspect in scene_rows:
+        for n in sizes_of(runs[1], base):
+            for v, label in variants.items():
+                p = {"n": n} if key is None else {"n": n, key: v}
+                e1, e2 = get(runs[1], base, **p), get(runs[2], base, **p)
+                if e1 is None:
+                    continue
+                t1, t2 = seconds(e1) * 1e3, (seconds(e2) * 1e3 if e2 else None)
+                grid = f"{n}x{n // aspect}" if aspect > 1 else f"{n}^2"
+                md.append(f"| `{base}` | {grid} | {label} | {fmt(t1)} | {fmt(t2)} | {fmt(t1 / t2 if t2 else None)} | "
+                          f"{fmt(e1['cells_per_s'] / 1e6)} | {fmt(e1.get('viscous_iterations'))} |")
     md.append("")
 
     # Targets.

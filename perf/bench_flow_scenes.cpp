@@ -1,0 +1,99 @@
+// Whole time steps of the flow and segregation scenes, built from their case files through the scene
+// registry exactly as `granflow run` builds them (output off), after a spin-up so the implicit solves
+// iterate as in a running case. Counters: cells/s (cell updates per second of wall time) and, for the
+// flow scenes, the viscous CG iterations of the last timed step.
+//   scene_step_tumbler/n/stress: the drum (segregation on), symmetric (0, the default) or gradient
+//     (1, the paper's literal form) viscous stress: the same preconditioner on both.
+//   scene_step_dam_break/n/seg: the dam break on n x n/2 cells with segregation off (0) or on (1):
+//     a scene pays for segregation only when it has it.
+//   scene_step_segregation_frozen/n: frozen-flow segregation on n x n cells (no flow solve at all).
+#include <string>
+#include <vector>
+
+#include "perf/bench_common.hpp"
+#include "physics/flow/flow_scene.hpp"
+#include "scenes/registry.hpp"
+
+namespace {
+
+std::unique_ptr<gf::Scene> build_case(const std::string& file, std::vector<std::string> sets) {
+  sets.push_back("output.enabled=false");
+  const gf::LoadedCase lc = gf::load_case(std::string(GRANFLOW_SOURCE_DIR) + "/cases/" + file, sets);
+  return lc.scene->build(lc.params);
+}
+
+// Times scene steps of the stable size after `spin_up` untimed ones.
+void time_steps(benchmark::State& state, gf::Scene& scene, int spin_up, double cells) {
+  for (int s = 0; s < spin_up; ++s) scene.advance(scene.stable_dt());
+  for (auto _ : state) {
+    scene.advance(scene.stable_dt());
+    Kokkos::fence();
+  }
+  state.counters["cells_per_s"] = benchmark::Counter(cells, benchmark::Counter::kIsIterationInvariantRate);
+  const auto names = scene.extra_columns();
+  const auto values = scene.extra_values();
+  for (std::size_t c = 0; c < names.size(); ++c)
+    if (names[c] == "viscous_iterations") state.counters["viscous_iterations"] = values[c];
+}
+
+void scene_step_tumbler(benchmark::State& state) {
+  const int n = int(state.range(0));
+  const std::string stress = state.range(1) == 0 ? "symmetric" : "gradient";
+  auto s = build_case("tumbler.toml", {"grid.nx=" + std::to_string(n), "grid.ny=" + std::to_string(n),
+                                        "flow.viscous_stress=" + stress});
+  // 0.02 s of drum rotation: the wall has set the bed moving.
+  time_steps(state, *s, gf::bench::smoke_mode() ? 2 : 100, double(n) * n);
+}
+BENCHMARK(scene_step_tumbler)
+    ->ArgNames({"n", "stress"})
+    ->Apply([](benchmark::internal::Benchmark* b) {
+      for (int st = 0; st < 2; ++st) {
+        if (gf::bench::smoke_mode()) {
+          b->Args({16, st});
+        } else {
+          for (int n : {24, 32, 48}) b->Args({n, st});
+        }
+      }
+    })
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+void scene_step_dam_break(benchmark::State& state) {
+  const int n = int(state.range(0));
+  const std::string seg = state.range(1) ? "true" : "false";
+  auto s = build_case("dam-break.toml", {"grid.nx=" + std::to_string(n), "grid.ny=" + std::to_string(n / 2),
+                                          "segregation.enabled=" + seg});
+  time_steps(state, *s, gf::bench::smoke_mode() ? 2 : 20, double(n) * (n / 2));
+}
+BENCHMARK(scene_step_dam_break)
+    ->ArgNames({"n", "seg"})
+    ->Apply([](benchmark::internal::Benchmark* b) {
+      for (int seg = 0; seg < 2; ++seg) {
+        if (gf::bench::smoke_mode()) {
+          b->Args({32, seg});
+        } else {
+          for (int n : {128, 256, 512}) b->Args({n, seg});
+        }
+      }
+    })
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+void scene_step_segregation_frozen(benchmark::State& state) {
+  const int n = int(state.range(0));
+  auto s = build_case("segregation-column.toml", {"grid.nx=" + std::to_string(n), "grid.ny=" + std::to_string(n)});
+  time_steps(state, *s, 0, double(n) * n);
+}
+BENCHMARK(scene_step_segregation_frozen)
+    ->ArgName("n")
+    ->Apply([](benchmark::internal::Benchmark* b) {
+      if (gf::bench::smoke_mode()) {
+        b->Arg(32);
+      } else {
+        for (int n : {128, 256, 512}) b->Arg(n);
+      }
+    })
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace

@@ -406,12 +406,16 @@ TEST(CellOperator, ApplyMatchesFaceAssembly) {
 
 // (e) x.Ay == y.Ax and x.Ax > 0; the V-cycle B likewise (what PCG needs of its preconditioner).
 TEST(CellOperator, OperatorAndVcycleAreSymmetricPositive) {
+  // Both coarsest solves: the dense factor (at 16x8) and, with it off, sweeps/CG at 4x2.
+  for (int direct : {128, 0})
   for (int periodic : {0, 1}) {
     const Problem p = random_problem(32, 16, periodic, true, 23);
     const gf::Grid& g = p.op.grid;
-    gf::Multigrid mg;
+    gf::MultigridOptions opt;
+    opt.coarsest_direct_cells = direct;
+    gf::Multigrid mg(opt);
     mg.setup(p.op);
-    EXPECT_EQ(mg.num_levels(), 4);  // 32x16 -> 16x8 -> 8x4 -> 4x2
+    EXPECT_EQ(mg.num_levels(), direct ? 2 : 4);  // 32x16 -> 16x8 (-> 8x4 -> 4x2)
     std::mt19937 rng(9);
     gf::Array3 x = random_field(g, rng, -1, 1), y = random_field(g, rng, -1, 1);
     gf::Array3 ax = zeros_like(g), ay = zeros_like(g), bx = zeros_like(g), by = zeros_like(g);

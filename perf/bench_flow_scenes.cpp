@@ -36,6 +36,13 @@ void time_steps(benchmark::State& state, gf::Scene& scene, int spin_up, double c
     if (names[c] == "viscous_iterations") state.counters["viscous_iterations"] = values[c];
 }
 
+// Registers (n, variant) for variant 0 and 1 over the sizes (smoke mode: smoke_n only).
+void sizes_and_two_variants(benchmark::internal::Benchmark* b, int smoke_n, std::vector<int> sizes) {
+  if (gf::bench::smoke_mode()) sizes = {smoke_n};
+  for (int v = 0; v < 2; ++v)
+    for (int n : sizes) b->Args({n, v});
+}
+
 void scene_step_tumbler(benchmark::State& state) {
   const int n = int(state.range(0));
   const std::string stress = state.range(1) == 0 ? "symmetric" : "gradient";
@@ -46,15 +53,7 @@ void scene_step_tumbler(benchmark::State& state) {
 }
 BENCHMARK(scene_step_tumbler)
     ->ArgNames({"n", "stress"})
-    ->Apply([](benchmark::internal::Benchmark* b) {
-      for (int st = 0; st < 2; ++st) {
-        if (gf::bench::smoke_mode()) {
-          b->Args({16, st});
-        } else {
-          for (int n : {24, 32, 48}) b->Args({n, st});
-        }
-      }
-    })
+    ->Apply([](benchmark::internal::Benchmark* b) { sizes_and_two_variants(b, 16, {24, 32, 48}); })
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
@@ -67,15 +66,7 @@ void scene_step_dam_break(benchmark::State& state) {
 }
 BENCHMARK(scene_step_dam_break)
     ->ArgNames({"n", "seg"})
-    ->Apply([](benchmark::internal::Benchmark* b) {
-      for (int seg = 0; seg < 2; ++seg) {
-        if (gf::bench::smoke_mode()) {
-          b->Args({32, seg});
-        } else {
-          for (int n : {128, 256, 512}) b->Args({n, seg});
-        }
-      }
-    })
+    ->Apply([](benchmark::internal::Benchmark* b) { sizes_and_two_variants(b, 32, {128, 256, 512}); })
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 

@@ -47,7 +47,6 @@ int run_scanning(Tumbler& s, double t_end) {
   return bad_total;
 }
 
-}  // namespace
 
 // Median over the deep bed (below y = -0.3 R, r > 0.3 R, Phi > 0.6, uncut cells) of the speed over
 // the drum's |omega| r.
@@ -71,14 +70,22 @@ double deep_bed_speed_ratio(Tumbler& s) {
   return ratio[ratio.size() / 2];
 }
 
-TEST(Tumbler, CoarseDrumConservesMassKeepsBoundsAndTheWallDragsTheBed) {
-  auto sp = build_tumbler({"grid.nx=24", "grid.ny=24"});
-  auto& s = dynamic_cast<Tumbler&>(*sp);
+// Runs to t_end scanning bounds every step, then checks mass and small mass to 1e-12.
+void run_bounded_and_conservative(Tumbler& s, double t_end) {
   const auto d0 = s.diagnostics();
-  ASSERT_EQ(run_scanning(s, 0.3), 0);
+  ASSERT_EQ(run_scanning(s, t_end), 0);
   const auto d1 = s.diagnostics();
   EXPECT_NEAR(d1.total_mass, d0.total_mass, 1e-12 * d0.total_mass);
   EXPECT_NEAR(d1.total_small, d0.total_small, 1e-12 * d0.total_small);
+}
+
+}  // namespace
+
+TEST(Tumbler, CoarseDrumConservesMassKeepsBoundsAndTheWallDragsTheBed) {
+  auto sp = build_tumbler({"grid.nx=24", "grid.ny=24"});
+  auto& s = dynamic_cast<Tumbler&>(*sp);
+  run_bounded_and_conservative(s, 0.3);
+  if (HasFatalFailure()) return;
   // Below the flowing layer the bed turns with the drum: speed / (|omega| r) close to 1.
   const double median = deep_bed_speed_ratio(s);
   std::printf("tumbler 24x24, t = 0.3 s: bed speed / drum speed %.3f\n", median);
@@ -92,11 +99,9 @@ TEST(Tumbler, CoulombWallSlidesWithoutFrictionAndSticksWithIt) {
   for (const char* mu : {"tumbler.wall_friction_coefficient=0", "tumbler.wall_friction_coefficient=0.5"}) {
     auto sp = build_tumbler({"grid.nx=24", "grid.ny=24", "tumbler.wall_friction=coulomb", mu});
     auto& s = dynamic_cast<Tumbler&>(*sp);
-    const auto d0 = s.diagnostics();
-    ASSERT_EQ(run_scanning(s, 0.1), 0) << mu;
-    const auto d1 = s.diagnostics();
-    EXPECT_NEAR(d1.total_mass, d0.total_mass, 1e-12 * d0.total_mass);
-    EXPECT_NEAR(d1.total_small, d0.total_small, 1e-12 * d0.total_small);
+    SCOPED_TRACE(mu);
+    run_bounded_and_conservative(s, 0.1);
+    if (HasFatalFailure()) return;
     const double median = deep_bed_speed_ratio(s);
     std::printf("coulomb wall, %s, t = 0.1 s: bed speed / drum speed %.3f\n", mu, median);
     if (std::string(mu).back() == '0') {
@@ -109,12 +114,7 @@ TEST(Tumbler, CoulombWallSlidesWithoutFrictionAndSticksWithIt) {
 
 TEST(Tumbler, ExtremeVariantFastRotationAndStrongSegregationStaysBoundedAndConservative) {
   auto sp = build_tumbler({"grid.nx=24", "grid.ny=24", "tumbler.rotation_rps=0.5", "segregation.S0=15"});
-  auto& s = dynamic_cast<Tumbler&>(*sp);
-  const auto d0 = s.diagnostics();
-  ASSERT_EQ(run_scanning(s, 0.2), 0);
-  const auto d1 = s.diagnostics();
-  EXPECT_NEAR(d1.total_mass, d0.total_mass, 1e-12 * d0.total_mass);
-  EXPECT_NEAR(d1.total_small, d0.total_small, 1e-12 * d0.total_small);
+  run_bounded_and_conservative(dynamic_cast<Tumbler&>(*sp), 0.2);
 }
 
 namespace {

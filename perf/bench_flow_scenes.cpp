@@ -62,11 +62,11 @@ void scene_step_dam_break(benchmark::State& state) {
   const std::string seg = state.range(1) ? "true" : "false";
   auto s = build_case("dam-break.toml", {"grid.nx=" + std::to_string(n), "grid.ny=" + std::to_string(n / 2),
                                           "segregation.enabled=" + seg});
-  time_steps(state, *s, gf::bench::smoke_mode() ? 2 : 20, double(n) * (n / 2));
+  time_steps(state, *s, gf::bench::smoke_mode() ? 2 : 10, double(n) * (n / 2));
 }
 BENCHMARK(scene_step_dam_break)
     ->ArgNames({"n", "seg"})
-    ->Apply([](benchmark::internal::Benchmark* b) { sizes_and_two_variants(b, 32, {128, 256, 512}); })
+    ->Apply([](benchmark::internal::Benchmark* b) { sizes_and_two_variants(b, 32, {64, 128, 256}); })
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
@@ -81,7 +81,7 @@ BENCHMARK(scene_step_segregation_frozen)
       if (gf::bench::smoke_mode()) {
         b->Arg(32);
       } else {
-        for (int n : {128, 256, 512}) b->Arg(n);
+        for (int n : {64, 128, 256}) b->Arg(n);
       }
     })
     ->UseRealTime()

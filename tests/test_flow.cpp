@@ -331,3 +331,22 @@ TEST(FlowSegregation, SegregationIndexIsZeroMixedAndOneSegregated) {
     }
   }
 }
+
+// A fine dam break (256x128): the column at rest is near rigid (eta dt / (Phi h^2) ~ 1e10) and its
+// warm start u* = g dt leaves ||b - A u*|| ~ 6e3 ||b||; the viscous solve must still converge (it
+// stagnated at 5e-7 ||b|| after 400 iterations when asked for 1e-8 ||b||) and the column must
+// start to fall with mass conserved.
+TEST(FlowDamBreak, FineGridSolvesConvergeFromAFarWarmStart) {
+  auto s = build("dam-break", {"grid.nx=256", "grid.ny=128"});
+  auto& f = flow(*s);
+  const double m0 = s->diagnostics().total_mass;
+  for (int step = 0; step < 4; ++step) {
+    ASSERT_NO_THROW(s->advance(s->stable_dt())) << "step " << step;
+    const auto names = s->extra_columns();
+    const auto values = s->extra_values();
+    std::printf("  step %d: viscous iterations %g, relative residual %.2e\n", step, values[0], values[1]);
+    EXPECT_LT(values[0], f.setup().solver_max_iterations);
+  }
+  EXPECT_NEAR(s->diagnostics().total_mass, m0, 1e-12 * m0);
+  EXPECT_GT(s->diagnostics().kinetic_energy, 0);
+}

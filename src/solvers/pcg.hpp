@@ -14,6 +14,9 @@ struct SolveControls {
   double rtol = 1e-8;  // stop when ||r|| <= rtol ||b|| ...
   double atol = 0;     // ... or ||r|| <= atol
   int max_iterations = 200;
+  // ... or ||r|| <= rtol ||r0|| when set: for warm starts far from a small solution (||r0|| >> ||b||),
+  // where rtol ||b|| lies below the round-off reachable from r0 and CG would stagnate there.
+  bool rtol_of_initial_residual = false;
 };
 
 struct SolveStats {
@@ -48,13 +51,14 @@ SolveStats pcg(const Box& box, const ApplyOp& apply_op, const ApplyPrec& apply_p
     st.converged = true;
     return st;
   }
-  const double tol = std::fmax(controls.rtol * bnorm, controls.atol);
+  const double tol_b = std::fmax(controls.rtol * bnorm, controls.atol);
 
   apply_op(x, ws.q);
   subtract(box, b, ws.q, ws.r);
   double rr = dot(box, ws.r, ws.r);
   st.residual0 = st.residual = std::sqrt(rr);
   st.rel_residual = st.residual / bnorm;
+  const double tol = controls.rtol_of_initial_residual ? std::fmax(tol_b, controls.rtol * st.residual0) : tol_b;
   if (!std::isfinite(rr)) throw NumericalError("pcg: initial residual is not finite");
   if (st.residual <= tol) {
     st.converged = true;

@@ -413,6 +413,10 @@ FlowStepStats FlowViscousSolver::solve(const Array4& U, const Array4& W, Real dt
     // Velocities below 1e-15 m/s are not resolved: a bed at rest to round-off needs no iterations.
     SolveControls vctl = ctl;
     vctl.atol = 1e-15 * mass_norm;
+    // A near-rigid bed warm-started from u* (gravity's g dt everywhere) has ||b - A u*|| far above
+    // ||b||: a 256x128 dam break's first step started at 6e3 ||b|| and stagnated at 5e-7 ||b||
+    // after 400 iterations, 1e-10 below its start. Reducing the initial residual by rtol suffices.
+    vctl.rtol_of_initial_residual = true;
     const SolveStats s = pcg(box, op, prec, b, x, ws_vel_, vctl);
     require_converged("viscous", s);
     st.viscous_iterations = s.iterations;

@@ -34,14 +34,24 @@ void check_below_packing(const config::Params& p, const FlowSetup& f, Real Phi, 
   if (Phi >= phimax(f.segregation ? c : Real(0), f.material.packing)) p.fail("initial.Phi", "must be below Phimax(c)");
 }
 
+// The uniform initial state of the extreme cases, checked below the packing limit.
+struct InitialState {
+  Real Phi, T, c, ux, uy;
+};
+
+InitialState read_initial_state(const config::Params& p, const FlowSetup& f) {
+  const auto& v = p.real_list("initial.velocity");
+  const InitialState st{p.real("initial.Phi"), p.real("initial.T"), p.real("initial.c"), v[0], v[1]};
+  check_below_packing(p, f, st.Phi, st.c);
+  return st;
+}
+
 // One cell of (Phi, T, c, velocity) in vacuum: every face of it is a vacuum front.
 std::unique_ptr<Scene> build_single_cell(const config::Params& p) {
   return build_flow(p, [](const config::Params& pp, auto& s) {
     const Grid g = s.state().grid;
-    const Real Phi = pp.real("initial.Phi"), T = pp.real("initial.T"), c = pp.real("initial.c");
-    const auto& v = pp.real_list("initial.velocity");
-    const Real ux = v[0], uy = v[1];
-    check_below_packing(pp, s.setup(), Phi, c);
+    const InitialState st = read_initial_state(pp, s.setup());
+    const Real Phi = st.Phi, T = st.T, c = st.c, ux = st.ux, uy = st.uy;
     const int is = cell_at_fraction(pp.real("initial.spot_x"), g.nx), js = cell_at_fraction(pp.real("initial.spot_y"), g.ny);
     const Real x0 = g.x0, y0 = g.y0, dx = g.dx, dy = g.dy;
     s.set_primitives(primitives_from(g, KOKKOS_LAMBDA(Real x, Real y, Real * w) {
@@ -60,10 +70,8 @@ void declare_falling(config::Schema& s) {
 std::unique_ptr<Scene> build_falling_bed(const config::Params& p) {
   return build_flow(p, [](const config::Params& pp, auto& s) {
     const Grid g = s.state().grid;
-    const Real Phi = pp.real("initial.Phi"), T = pp.real("initial.T"), c = pp.real("initial.c");
-    const auto& v = pp.real_list("initial.velocity");
-    const Real ux = v[0], uy = v[1];
-    check_below_packing(pp, s.setup(), Phi, c);
+    const InitialState st = read_initial_state(pp, s.setup());
+    const Real Phi = st.Phi, T = st.T, c = st.c, ux = st.ux, uy = st.uy;
     if (s.setup().bc.lo[1] != BoundaryKind::Wall) pp.fail("boundary.y", "the falling bed needs a floor (y walls)");
     const int jlo = cell_at_fraction(pp.real("initial.drop_height"), g.ny);
     const int jhi = jlo + std::max(1, int(pp.real("initial.bed_height") * g.ny + Real(0.5)));

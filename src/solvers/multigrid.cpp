@@ -303,7 +303,8 @@ void Multigrid::setup(const CellOperator& op) {
   const int cells = coarsest.grid.interior().size();
   coarsest_direct_ = cells <= options_.coarsest_direct_cells && cells <= DenseCholesky::max_cells();
   if (coarsest_direct_) coarsest_factor_.factor(coarsest);
-  coarsest_by_sweeps_ = cells <= options_.coarsest_sweep_cells &&
+  // The sweeps-or-CG choice (a reduction) only matters when the factor does not take the level.
+  coarsest_by_sweeps_ = !coarsest_direct_ && cells <= options_.coarsest_sweep_cells &&
                         (cells > options_.coarsest_cg_cells ||
                          max_coupling_fraction(coarsest) <= options_.coarsest_sweep_max_coupling);
 }

@@ -62,11 +62,6 @@ KOKKOS_INLINE_FUNCTION InterpolationWeights interpolation_weights(const Array3& 
   return iw;
 }
 
-// Weight of coarse cell c in the interpolation iw.
-KOKKOS_INLINE_FUNCTION Real weight_of(const InterpolationWeights& iw, const int c) {
-  return (iw.parent == c ? iw.w_parent : Real(0)) + (iw.q == c ? iw.w_q : Real(0));
-}
-
 struct LevelShape {
   int nx, ny, ng;
   int periodic_x, periodic_y;
@@ -174,11 +169,33 @@ Real max_coupling_fraction(const CellOperator& op) {
   return worst;
 }
 
-// Coarse rhs = P^T r, zero on dead coarse cells.
-void restrict_residual(const CellOperator& fine, const Array3& r, const CellOperator& coarse,
-                       const Array3& coarse_inv_diag, const Array3& bc) {
+// Interpolation weights toward the outer coarse neighbour, per fine cell and direction (the parent
+// gets 1 - w). They depend only on the fine operator, so setup computes them once: recomputing them
+// inside restriction and prolongation (16 fine cells per coarse cell) made those two a third of a
+// drum V-cycle.
+void compute_interpolation_weights(const CellOperator& fine, const CellOperator& coarse, const Array3& wqx,
+                                   const Array3& wqy) {
   const LevelShape f = shape_of(fine);
   const Array3 wx = fine.wx, wy = fine.wy;
+  const int nxc = coarse.grid.nx, nyc = coarse.grid.ny;
+  par_for("gf::mg_interpolation_weights", fine.grid.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    wqx(k, j, i) = interpolation_weights(wx, 1, k, j, i - f.ng, f.nx, nxc, f.periodic_x, f.ng).w_q;
+    wqy(k, j, i) = interpolation_weights(wy, 0, k, i, j - f.ng, f.ny, nyc, f.periodic_y, f.ng).w_q;
+  });
+}
+
+// Outer coarse neighbour of fine index fi (parent fi / 2) in a direction of nc coarse cells; the
+// parent itself where there is none (its weight is then 0).
+KOKKOS_INLINE_FUNCTION int outer_coarse(const int fi, const int nc, const int periodic) {
+  const int parent = fi / 2, q = fi % 2 == 0 ? parent - 1 : parent + 1;
+  if (q >= 0 && q < nc) return q;
+  return periodic ? wrap(q, nc) : parent;
+}
+
+// Coarse rhs = P^T r, zero on dead coarse cells.
+void restrict_residual(const CellOperator& fine, const Array3& wqx, const Array3& wqy, const Array3& r,
+                       const CellOperator& coarse, const Array3& coarse_inv_diag, const Array3& bc) {
+  const LevelShape f = shape_of(fine);
   const int nxc = coarse.grid.nx, nyc = coarse.grid.ny, ngc = coarse.grid.ng;
   par_for("gf::mg_restrict", coarse.grid.interior(), KOKKOS_LAMBDA(const int k, const int J, const int I) {
     if (coarse_inv_diag(k, J, I) == 0) {
@@ -193,15 +210,20 @@ void restrict_residual(const CellOperator& fine, const Array3& r, const CellOper
         if (!f.periodic_y) continue;
         jf = wrap(jf, f.ny);
       }
+      const int inner_y = dj == 0 || dj == 1;  // fine row inside coarse row Jc (its parent)
       for (int di = -1; di <= 2; ++di) {
         int iff = 2 * Ic + di;
         if (iff < 0 || iff >= f.nx) {
           if (!f.periodic_x) continue;
           iff = wrap(iff, f.nx);
         }
-        const InterpolationWeights px = interpolation_weights(wx, 1, k, jf + f.ng, iff, f.nx, nxc, f.periodic_x, f.ng);
-        const InterpolationWeights py = interpolation_weights(wy, 0, k, iff + f.ng, jf, f.ny, nyc, f.periodic_y, f.ng);
-        const Real w = weight_of(px, Ic) * weight_of(py, Jc);
+        const int inner_x = di == 0 || di == 1;
+        const Real qx = wqx(k, jf + f.ng, iff + f.ng), qy = wqy(k, jf + f.ng, iff + f.ng);
+        // Weight of (Jc, Ic) in the fine cell's interpolation: 1 - q as its parent, q as its outer
+        // neighbour (where it has none, the outer index is the parent and q = 0).
+        const Real wxv = (inner_x ? 1 - qx : Real(0)) + (outer_coarse(iff, nxc, f.periodic_x) == Ic ? qx : Real(0));
+        const Real wyv = (inner_y ? 1 - qy : Real(0)) + (outer_coarse(jf, nyc, f.periodic_y) == Jc ? qy : Real(0));
+        const Real w = wxv * wyv;
         if (w != 0) sum += w * r(k, jf + f.ng, iff + f.ng);
       }
     }
@@ -210,17 +232,17 @@ void restrict_residual(const CellOperator& fine, const Array3& r, const CellOper
 }
 
 // x += P xc.
-void prolong_add(const CellOperator& fine, const Array3& x, const CellOperator& coarse, const Array3& xc) {
+void prolong_add(const CellOperator& fine, const Array3& wqx, const Array3& wqy, const Array3& x,
+                 const CellOperator& coarse, const Array3& xc) {
   const LevelShape f = shape_of(fine);
-  const Array3 wx = fine.wx, wy = fine.wy;
   const int nxc = coarse.grid.nx, nyc = coarse.grid.ny, ngc = coarse.grid.ng;
   par_for("gf::mg_prolong_add", fine.grid.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
     const int fj = j - f.ng, fi = i - f.ng;
-    const InterpolationWeights px = interpolation_weights(wx, 1, k, j, fi, f.nx, nxc, f.periodic_x, f.ng);
-    const InterpolationWeights py = interpolation_weights(wy, 0, k, i, fj, f.ny, nyc, f.periodic_y, f.ng);
-    const int I = px.parent + ngc, Iq = px.q + ngc, J = py.parent + ngc, Jq = py.q + ngc;
-    x(k, j, i) += py.w_parent * (px.w_parent * xc(k, J, I) + px.w_q * xc(k, J, Iq)) +
-                  py.w_q * (px.w_parent * xc(k, Jq, I) + px.w_q * xc(k, Jq, Iq));
+    const Real qx = wqx(k, j, i), qy = wqy(k, j, i);
+    const int I = fi / 2 + ngc, Iq = outer_coarse(fi, nxc, f.periodic_x) + ngc;
+    const int J = fj / 2 + ngc, Jq = outer_coarse(fj, nyc, f.periodic_y) + ngc;
+    x(k, j, i) += (1 - qy) * ((1 - qx) * xc(k, J, I) + qx * xc(k, J, Iq)) +
+                  qy * ((1 - qx) * xc(k, Jq, I) + qx * xc(k, Jq, Iq));
   });
 }
 
@@ -271,6 +293,10 @@ void Multigrid::allocate(const CellOperator& op) {
     c.ng = 0;  // coarse levels need no ghosts: the stencil never reads them
     c.dx = 2 * g.dx;
     c.dy = 2 * g.dy;
+    Level& parent = levels_.back();
+    const std::string pn = std::to_string(levels_.size() - 1);
+    parent.wqx = Array3("gf::mg_wqx_" + pn, g.nk(), g.nj(), g.ni());
+    parent.wqy = Array3("gf::mg_wqy_" + pn, g.nk(), g.nj(), g.ni());
     Level lv;
     lv.op = CellOperator::zeros(c, op.periodic_x, op.periodic_y);
     lv.op.a_wall = Array3("gf::mg_a_wall_" + std::to_string(levels_.size()), c.nk(), c.nj(), c.ni());
@@ -297,6 +323,7 @@ void Multigrid::setup(const CellOperator& op) {
   compute_inverse_diagonal(op, levels_[0].inv_diag);
   for (std::size_t l = 1; l < levels_.size(); ++l) {
     build_coarse_operator(levels_[l - 1].op, levels_[l].op);
+    compute_interpolation_weights(levels_[l - 1].op, levels_[l].op, levels_[l - 1].wqx, levels_[l - 1].wqy);
     compute_inverse_diagonal(levels_[l].op, levels_[l].inv_diag);
   }
   const CellOperator& coarsest = levels_.back().op;
@@ -320,16 +347,18 @@ void Multigrid::cycle(const int l, const Array3& b, const Array3& x) const {
     solve_coarsest(lv, b, x);
     return;
   }
-  set_zero(lv.op.grid.interior(), x);
+  // From a zero guess the first half-sweep is x = D^-1 b on its colour, 0 on the other.
+  if (options_.pre_sweeps > 0) smooth_from_zero(lv, b, x);
+  else set_zero(lv.op.grid.interior(), x);
   for (int s = 0; s < options_.pre_sweeps; ++s) {
-    smooth(lv, b, x, 0);
+    if (s > 0) smooth(lv, b, x, 0);
     smooth(lv, b, x, 1);
   }
   lv.op.residual(b, x, lv.r);
   const Level& coarse = levels_[l + 1];
-  restrict_residual(lv.op, lv.r, coarse.op, coarse.inv_diag, coarse.b);
+  restrict_residual(lv.op, lv.wqx, lv.wqy, lv.r, coarse.op, coarse.inv_diag, coarse.b);
   cycle(l + 1, coarse.b, coarse.x);
-  prolong_add(lv.op, x, coarse.op, coarse.x);
+  prolong_add(lv.op, lv.wqx, lv.wqy, x, coarse.op, coarse.x);
   for (int s = 0; s < options_.post_sweeps; ++s) {
     smooth(lv, b, x, 1);
     smooth(lv, b, x, 0);
@@ -337,15 +366,33 @@ void Multigrid::cycle(const int l, const Array3& b, const Array3& x) const {
 }
 
 // One Gauss-Seidel half-sweep over the cells of one colour; the other colour is only read. Levels
-// that get smoothed have even sizes, so the colouring also holds across periodic boundaries.
+// that get smoothed have even sizes, so the colouring also holds across periodic boundaries. The
+// kernel runs over the cells of the colour only (half the index range in x).
+namespace {
+Box colour_box(const Grid& g) {
+  Box b = g.interior();
+  b.iu = b.il + (b.iu - b.il + 1) / 2;
+  return b;
+}
+}  // namespace
+
 void Multigrid::smooth(const Level& lv, const Array3& b, const Array3& x, const int color) const {
   const CellStencil s = lv.op.stencil();
   const Array3 inv_diag = lv.inv_diag;
-  par_for("gf::mg_smooth_red_black", lv.op.grid.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    if (((i - s.il + j - s.jl) & 1) != color) return;
+  par_for("gf::mg_smooth_red_black", colour_box(lv.op.grid), KOKKOS_LAMBDA(const int k, const int j, const int h) {
+    const int i = s.il + 2 * (h - s.il) + ((j - s.jl + color) & 1);
+    if (i >= s.iu) return;
     Real wsum, wx_nb;
     cell_couplings(s, x, k, j, i, wsum, wx_nb);
     x(k, j, i) = inv_diag(k, j, i) * (b(k, j, i) + wx_nb);
+  });
+}
+
+void Multigrid::smooth_from_zero(const Level& lv, const Array3& b, const Array3& x) const {
+  const CellStencil s = lv.op.stencil();
+  const Array3 inv_diag = lv.inv_diag;
+  par_for("gf::mg_smooth_from_zero", lv.op.grid.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    x(k, j, i) = ((i - s.il + j - s.jl) & 1) == 0 ? inv_diag(k, j, i) * b(k, j, i) : Real(0);
   });
 }
 

@@ -56,11 +56,13 @@ class Multigrid {
     CellOperator op;
     Array3 inv_diag;  // 0 on dead coarse cells (no mass, no coupling): their correction stays 0
     Array3 x, b, r;   // correction, rhs, residual (finest level: x, b are the caller's)
+    Array3 wqx, wqy;  // interpolation weights toward the next coarser level (not on the coarsest)
   };
   bool hierarchy_matches(const CellOperator& op) const;
   void allocate(const CellOperator& op);
   void cycle(int l, const Array3& b, const Array3& x) const;
   void smooth(const Level& lv, const Array3& b, const Array3& x, int color) const;
+  void smooth_from_zero(const Level& lv, const Array3& b, const Array3& x) const;  // first half-sweep, x = 0
   void solve_coarsest(const Level& lv, const Array3& b, const Array3& x) const;
 
   MultigridOptions options_;

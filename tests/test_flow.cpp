@@ -180,6 +180,50 @@ TEST(FlowViscous, OperatorIsSymmetricPositiveDefiniteWithWallsAndPeriodicity) {
       }
 }
 
+TEST(FlowViscous, DrumOperatorIsSymmetricPositiveAndItsGhostFreePathMatches) {
+  for (const char* wall : {"tumbler.wall_friction=noslip", "tumbler.wall_friction=coulomb"}) {
+    auto s = build("tumbler", {wall, "grid.nx=24", "grid.ny=24"});
+    auto& f = dynamic_cast<gf::FlowScene<true>&>(*s);
+    for (int n = 0; n < 5; ++n) s->advance(s->stable_dt());  // the wall has set the bed moving
+    gf::FlowViscousSolver v(f.setup(), f.geometry());
+    ASSERT_TRUE(v.ghost_free_apply()) << "the tumbler keeps its edge cells covered";
+    f.update_primitives();
+    v.fill_velocity_ghosts(f.primitives());
+    v.set_coefficients(f.primitives(), 1e-4);
+    const auto& g = f.state().grid;
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> U(-1, 1);
+    auto field = [&](const char* name, bool random) {
+      gf::Array4 a(std::string(name), 2, g.nk(), g.nj(), g.ni());
+      if (!random) return a;
+      auto h = Kokkos::create_mirror_view(a);
+      for (size_t n = 0; n < h.size(); ++n) h.data()[n] = U(rng);
+      Kokkos::deep_copy(a, h);
+      return a;
+    };
+    gf::Array4 x = field("x", true), y = field("y", true), Ax = field("Ax", false), Ay = field("Ay", false),
+               Ax_ghosts = field("Ax_ghosts", false);
+    v.apply_momentum(x, Ax, true);
+    v.apply_momentum(y, Ay, true);
+    v.enable_ghost_free_apply(false);
+    v.apply_momentum(x, Ax_ghosts, true);
+    const gf::Box b = g.interior();
+    auto dot = [&](const gf::Array4& p, const gf::Array4& q) {
+      return gf::sum_over("dot", b, KOKKOS_LAMBDA(int k, int j, int i) {
+        return p(0, k, j, i) * q(0, k, j, i) + p(1, k, j, i) * q(1, k, j, i);
+      });
+    };
+    const double xAy = dot(x, Ay), yAx = dot(y, Ax), xAx = dot(x, Ax);
+    EXPECT_NEAR(xAy, yAx, 1e-12 * (std::abs(xAy) + std::abs(xAx))) << wall;
+    EXPECT_GT(xAx, 0.0) << wall;
+    // The ghost-free path is the same operator (to the last bit: the same sums in the same order).
+    const double diff = gf::sum_over("diff", b, KOKKOS_LAMBDA(int k, int j, int i) {
+      return kmath::fabs(Ax(0, k, j, i) - Ax_ghosts(0, k, j, i)) + kmath::fabs(Ax(1, k, j, i) - Ax_ghosts(1, k, j, i));
+    });
+    EXPECT_EQ(diff, 0.0) << wall;
+  }
+}
+
 TEST(FlowDamBreak, ColumnIntoVacuumStaysBoundedAndConservesMass) {
   auto s = build("dam-break", {"grid.nx=32", "grid.ny=16"});
   auto& f = flow(*s);

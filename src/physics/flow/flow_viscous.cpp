@@ -120,6 +120,28 @@ FlowViscousSolver::FlowViscousSolver(const FlowSetup& setup, const EBGeometry& e
     wall_uy_ = Array3("visc_wall_uy", g.nk(), g.nj(), g.ni());
   }
   if (g.nz > 1) throw InputError("the implicit viscous solver is 2D only (grid.nz = 1)");
+  // One red-black sweep before and after the coarse correction: a weaker V-cycle (factor 0.24 against
+  // 0.11 on a Poisson square) but half the launches, and these small-grid solves are launch-bound.
+  // Measured over 514 steps of the developed 24x24 tumbler (1 thread): 4.8 s -> 3.55 s, 25 -> 28 CG
+  // iterations per step; 48x48 tumbler step 66 -> 36 ms; 128x64 dam break 56 -> 51 ms.
+  if (setup.drum) {
+    // A drum whose wall stays clear of the outermost cells (the tumbler keeps three covered cells of
+    // margin) never reaches a ghost from an uncovered cell: apply_momentum can skip the ghosts.
+    const Array3 kap = eb.kappa;
+    int open_edge_cells = 0;
+    par_reduce(
+        "visc_edge_cells_open", g.interior(),
+        KOKKOS_LAMBDA(const int k, const int j, const int i, int& n) {
+          const bool edge = i == g.ng || i == g.ng + g.nx - 1 || j == g.ng || j == g.ng + g.ny - 1;
+          if (edge && kap(k, j, i) > 0) n += 1;
+        },
+        Kokkos::Sum<int>(open_edge_cells));
+    edge_covered_ = open_edge_cells == 0;
+  }
+  MultigridOptions mg_options;
+  mg_options.pre_sweeps = mg_options.post_sweeps = 1;
+  for (auto& mg : prec_mg_) mg = Multigrid(mg_options);
+  cond_mg_ = Multigrid(mg_options);
   eta_ = Array3("visc_eta", g.nk(), g.nj(), g.ni());
   lambda_ = Array3("visc_lambda", g.nk(), g.nj(), g.ni());
   mass_ = Array3("visc_mass", g.nk(), g.nj(), g.ni());
@@ -133,10 +155,6 @@ FlowViscousSolver::FlowViscousSolver(const FlowSetup& setup, const EBGeometry& e
   cond_op_ = CellOperator::zeros(g, px, py);
   ws_vel_.reserve(2, g.nk(), g.nj(), g.ni());
   ws_T_.reserve(1, g.nk(), g.nj(), g.ni());
-  zx_ = Array3("visc_zx", g.nk(), g.nj(), g.ni());
-  zy_ = Array3("visc_zy", g.nk(), g.nj(), g.ni());
-  rx_ = Array3("visc_rx", g.nk(), g.nj(), g.ni());
-  ry_ = Array3("visc_ry", g.nk(), g.nj(), g.ni());
   zero_ = Array4("visc_zero", 2, g.nk(), g.nj(), g.ni());
   affine0_ = Array4("visc_affine0", 2, g.nk(), g.nj(), g.ni());
 }
@@ -206,7 +224,6 @@ void FlowViscousSolver::fold_ghosts(const Array4& F) const {
 }
 
 void FlowViscousSolver::apply_momentum(const Array4& x, const Array4& y, bool homogeneous) const {
-  fill_bc(x, 0, homogeneous);
   const Grid g = setup_.grid;
   ViscousForce vf;
   vf.V = x;
@@ -231,6 +248,18 @@ void FlowViscousSolver::apply_momentum(const Array4& x, const Array4& y, bool ho
   }
   const bool drum = setup_.drum;
   const Array3 kap = eb_.kappa;
+  const Array3 m = mass_;
+  if (ghost_free_apply()) {
+    // No cell the stencil reaches from an uncovered cell is a ghost: no ghost fill, no fold, one kernel.
+    par_for("visc_apply_embedded", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+      Real fx = 0, fy = 0;
+      if (kap(k, j, i) > 0) vf(k, j, i, fx, fy);
+      y(0, k, j, i) = m(k, j, i) * x(0, k, j, i) + fx;
+      y(1, k, j, i) = m(k, j, i) * x(1, k, j, i) + fy;
+    });
+    return;
+  }
+  fill_bc(x, 0, homogeneous);
   const Array4 F = force_;
   Kokkos::deep_copy(F, 0.0);
   // Interior plus the first ghost ring, whose forces the fold returns to the cells they mirror.
@@ -242,7 +271,6 @@ void FlowViscousSolver::apply_momentum(const Array4& x, const Array4& y, bool ho
     F(1, k, j, i) = fy;
   });
   fold_ghosts(F);
-  const Array3 m = mass_;
   par_for("visc_apply", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
     y(0, k, j, i) = m(k, j, i) * x(0, k, j, i) + F(0, k, j, i);
     y(1, k, j, i) = m(k, j, i) * x(1, k, j, i) + F(1, k, j, i);
@@ -392,23 +420,14 @@ FlowStepStats FlowViscousSolver::solve(const Array4& U, const Array4& W, Real dt
     });
     auto op = [&](const Array4& in, const Array4& out) { apply_momentum(in, out, true); };
     bool prec_ready = false;
-    const Array3 rx = rx_, ry = ry_, zx = zx_, zy = zy_;
     auto prec = [&](const Array4& r, const Array4& z) {
-      par_for("visc_prec_split", box, KOKKOS_LAMBDA(const int k, const int j, const int i) {
-        rx(k, j, i) = r(0, k, j, i);
-        ry(k, j, i) = r(1, k, j, i);
-      });
       if (!prec_ready) {  // set up only when CG iterates: a state at rest needs no preconditioner
         prec_mg_[0].setup(prec_op_[0]);
         prec_mg_[1].setup(prec_op_[1]);
         prec_ready = true;
       }
-      prec_mg_[0].vcycle(rx, zx);
-      prec_mg_[1].vcycle(ry, zy);
-      par_for("visc_prec_join", box, KOKKOS_LAMBDA(const int k, const int j, const int i) {
-        z(0, k, j, i) = zx(k, j, i);
-        z(1, k, j, i) = zy(k, j, i);
-      });
+      prec_mg_[0].vcycle(component(r, 0), component(z, 0));
+      prec_mg_[1].vcycle(component(r, 1), component(z, 1));
     };
     // Velocities below 1e-15 m/s are not resolved: a bed at rest to round-off needs no iterations.
     SolveControls vctl = ctl;

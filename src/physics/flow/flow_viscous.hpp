@@ -40,6 +40,10 @@ class FlowViscousSolver {
   // y = A x for a 2-component velocity x (interior; ghosts of x are overwritten), for tests.
   void apply_momentum(const Array4& x, const Array4& y, bool homogeneous) const;
   void set_coefficients(const Array4& W, Real dt);  // eta, lambda, mass terms from primitives
+  // Drum clear of the domain edge: apply_momentum skips ghost fill and fold (one kernel). Tests turn
+  // it off to check both paths agree; turning it on where the edge is open is ignored.
+  bool ghost_free_apply() const { return edge_covered_ && ghost_free_enabled_; }
+  void enable_ghost_free_apply(bool on) { ghost_free_enabled_ = on; }
 
  private:
   void fill_bc(const Array4& V, int c0, bool homogeneous) const;
@@ -51,12 +55,13 @@ class FlowViscousSolver {
   // and the wall velocity. No-slip: both equal; Coulomb: the tangential one lagged so that the
   // traction is at most mu p L.
   Array3 wall_w_, wall_wt_, wall_ux_, wall_uy_;
+  bool edge_covered_ = false;  // drum: every cell on the domain edge covered (set in the constructor)
+  bool ghost_free_enabled_ = true;
   Array3 eta_, lambda_, mass_;
   Array4 vel_, rhs_, force_, T_, rhsT_;
   CellOperator prec_op_[2], cond_op_;
   Multigrid prec_mg_[2], cond_mg_;
   PcgWorkspace ws_vel_, ws_T_;
-  Array3 zx_, zy_, rx_, ry_;
   Array4 zero_, affine0_;  // wall values of the momentum operator (A applied to 0)
 };
 

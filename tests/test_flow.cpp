@@ -224,6 +224,39 @@ TEST(FlowViscous, DrumOperatorIsSymmetricPositiveAndItsGhostFreePathMatches) {
   }
 }
 
+TEST(FlowViscous, StackedPreconditionerIsTheTwoBlockVcycles) {
+  // One V-cycle over both blocks side by side must be the two block V-cycles, to the last bit: no
+  // coupling crosses the seam, so every sum only gains exact zeros (the dense coarsest factor too).
+  auto s = build("tumbler", {"grid.nx=24", "grid.ny=24"});
+  auto& f = dynamic_cast<gf::FlowScene<true>&>(*s);
+  for (int n = 0; n < 5; ++n) s->advance(s->stable_dt());
+  gf::FlowViscousSolver v(f.setup(), f.geometry());
+  f.update_primitives();
+  v.set_coefficients(f.primitives(), 1e-4);
+  const auto& g = f.state().grid;
+  gf::Array4 r("r", 2, g.nk(), g.nj(), g.ni()), z1("z1", 2, g.nk(), g.nj(), g.ni()),
+      z2("z2", 2, g.nk(), g.nj(), g.ni());
+  {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> U(-1, 1);
+    auto h = Kokkos::create_mirror_view(r);
+    for (size_t n = 0; n < h.size(); ++n) h.data()[n] = U(rng);
+    Kokkos::deep_copy(r, h);
+  }
+  v.precondition(r, z1);
+  v.enable_stacked_preconditioner(false);
+  v.precondition(r, z2);
+  const gf::Box b = g.interior();
+  const double diff = gf::sum_over("diff", b, KOKKOS_LAMBDA(int k, int j, int i) {
+    return gf::sqr(z1(0, k, j, i) - z2(0, k, j, i)) + gf::sqr(z1(1, k, j, i) - z2(1, k, j, i));
+  });
+  const double norm = gf::sum_over("norm", b, KOKKOS_LAMBDA(int k, int j, int i) {
+    return gf::sqr(z2(0, k, j, i)) + gf::sqr(z2(1, k, j, i));
+  });
+  ASSERT_GT(norm, 0.0);
+  EXPECT_EQ(diff, 0.0) << "relative difference " << std::sqrt(diff / norm);
+}
+
 TEST(FlowDamBreak, ColumnIntoVacuumStaysBoundedAndConservesMass) {
   auto s = build("dam-break", {"grid.nx=32", "grid.ny=16"});
   auto& f = flow(*s);

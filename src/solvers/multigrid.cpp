@@ -259,10 +259,10 @@ Multigrid::Multigrid(const MultigridOptions& options) : options_(options) {
   if (options_.pre_sweeps < 0 || options_.post_sweeps < 0 || options_.min_coarse_cells < 2 ||
       options_.coarsest_max_iterations < 1 || !(options_.coarsest_rtol > 0) ||
       !(options_.coarsest_sweep_max_coupling >= 0 && options_.coarsest_sweep_max_coupling <= 1) ||
-      options_.coarsest_direct_cells < 0) {
+      options_.coarsest_direct_cells < 0 || options_.max_levels < 0) {
     throw InputError(
         "Multigrid: invalid options (sweeps >= 0, min_coarse_cells >= 2, coarsest limits > 0, "
-        "coarsest_sweep_max_coupling in [0, 1], coarsest_direct_cells >= 0)");
+        "coarsest_sweep_max_coupling in [0, 1], coarsest_direct_cells >= 0, max_levels >= 0)");
   }
 }
 
@@ -284,6 +284,7 @@ void Multigrid::allocate(const CellOperator& op) {
   while (true) {
     const Grid& g = levels_.back().op.grid;
     if (g.nx % 2 != 0 || g.ny % 2 != 0 || g.nx / 2 < m || g.ny / 2 < m) break;
+    if (options_.max_levels > 0 && int(levels_.size()) >= options_.max_levels) break;
     // A level the dense factor solves exactly is coarse enough: coarser levels of a curved wall
     // (the drum 4 or 2 cells across) approximate it badly, 16x16 drums took 105-174 PCG iterations.
     if (g.nx * g.ny <= std::min(options_.coarsest_direct_cells, DenseCholesky::max_cells())) break;

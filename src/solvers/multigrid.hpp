@@ -33,6 +33,9 @@ struct MultigridOptions {
   // factor cost n^3/6 per setup, 0.35 Mflop at 128), which takes precedence over sweeps and CG.
   // 0 disables it.
   int coarsest_direct_cells = 128;
+  // At most this many levels (0: no limit). Operators made of independent blocks side by side keep
+  // their seams on coarse-cell boundaries this way.
+  int max_levels = 0;
 };
 
 class Multigrid {

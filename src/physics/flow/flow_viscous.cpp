@@ -102,6 +102,23 @@ struct ViscousForce {
   }
 };
 
+// The two velocity components of v (interior) side by side in a 2 nx wide scalar field, and back.
+void stack_fields(const Grid& g, const Array4& v, const Array3& s) {
+  const Box b{0, g.nk(), g.ng, g.ng + g.ny, g.ng, g.ng + 2 * g.nx};
+  par_for("visc_stack", b, KOKKOS_LAMBDA(const int k, const int j, const int is) {
+    const int c = is - g.ng >= g.nx ? 1 : 0;
+    s(k, j, is) = v(c, k, j, is - c * g.nx);
+  });
+}
+
+void unstack_fields(const Grid& g, const Array3& s, const Array4& v) {
+  const Box b{0, g.nk(), g.ng, g.ng + g.ny, g.ng, g.ng + 2 * g.nx};
+  par_for("visc_unstack", b, KOKKOS_LAMBDA(const int k, const int j, const int is) {
+    const int c = is - g.ng >= g.nx ? 1 : 0;
+    v(c, k, j, is - c * g.nx) = s(k, j, is);
+  });
+}
+
 // A solve that did not reach its tolerance is a numerical failure of the step (exit code 3).
 void require_converged(const char* what, const SolveStats& s) {
   if (!s.converged)
@@ -142,6 +159,22 @@ FlowViscousSolver::FlowViscousSolver(const FlowSetup& setup, const EBGeometry& e
   mg_options.pre_sweeps = mg_options.post_sweeps = 1;
   for (auto& mg : prec_mg_) mg = Multigrid(mg_options);
   cond_mg_ = Multigrid(mg_options);
+  // Both velocity blocks side by side on one 2 nx x ny grid (no coupling across the seam): one
+  // V-cycle, half the kernel launches. The seam must stay between coarse cells on every level it
+  // is coarsened across: at most 1 + (factors 2 in nx) levels. Periodic x would wrap one block into
+  // the other: two V-cycles there.
+  stacked_ = setup.bc.lo[0] != BoundaryKind::Periodic;
+  if (stacked_) {
+    Grid gs = g;
+    gs.nx = 2 * g.nx;
+    stacked_op_ = CellOperator::zeros(gs, false, setup.bc.lo[1] == BoundaryKind::Periodic);
+    MultigridOptions so = mg_options;
+    so.max_levels = 1;
+    for (int n = g.nx; n % 2 == 0; n /= 2) ++so.max_levels;
+    stacked_mg_ = Multigrid(so);
+    stacked_r_ = Array3("visc_stacked_r", gs.nk(), gs.nj(), gs.ni());
+    stacked_z_ = Array3("visc_stacked_z", gs.nk(), gs.nj(), gs.ni());
+  }
   eta_ = Array3("visc_eta", g.nk(), g.nj(), g.ni());
   lambda_ = Array3("visc_lambda", g.nk(), g.nj(), g.ni());
   mass_ = Array3("visc_mass", g.nk(), g.nj(), g.ni());
@@ -277,7 +310,27 @@ void FlowViscousSolver::apply_momentum(const Array4& x, const Array4& y, bool ho
   });
 }
 
+void FlowViscousSolver::stack_preconditioner_blocks() const {
+  const Grid g = setup_.grid;
+  const CellStencil s0 = prec_op_[0].stencil(), s1 = prec_op_[1].stencil();
+  const Array3 a = stacked_op_.a, wx = stacked_op_.wx, wy = stacked_op_.wy;
+  // Cell (j, i) of block c sits at (j, i + c nx); face columns likewise, the seam face (block 1's
+  // first) carries no coupling; the top y faces are the last row of the box.
+  const Box box{0, g.nk(), g.ng, g.ng + g.ny + 1, g.ng, g.ng + 2 * g.nx + 1};
+  par_for("visc_prec_stack", box, KOKKOS_LAMBDA(const int k, const int j, const int is) {
+    const int c = is - g.ng >= g.nx ? 1 : 0;
+    const int i = is - c * g.nx;
+    const CellStencil& sc = c == 0 ? s0 : s1;
+    const bool cell_row = j < g.ng + g.ny, cell_col = is < g.ng + 2 * g.nx;
+    if (cell_row) wx(k, j, is) = (c == 1 && i == g.ng) ? Real(0) : sc.wx(k, j, i);
+    if (!cell_col) return;
+    wy(k, j, is) = sc.wy(k, j, i);
+    if (cell_row) a(k, j, is) = sc.a(k, j, i);
+  });
+}
+
 void FlowViscousSolver::set_coefficients(const Array4& W, Real dt) {
+  prec_ready_ = false;
   const Grid g = setup_.grid;
   const Material mat = setup_.material;
   const Regularisation reg = setup_.reg;
@@ -372,6 +425,7 @@ void FlowViscousSolver::set_coefficients(const Array4& W, Real dt) {
       if (aw.extent(0) > 0) aw(k, j, i) = wall;
     });
   }
+  if (stacked_) stack_preconditioner_blocks();
   // Conduction: adiabatic walls (no coupling across them), periodic through the operator's flags.
   {
     const Array3 a = cond_op_.a, wx = cond_op_.wx, wy = cond_op_.wy;
@@ -387,6 +441,28 @@ void FlowViscousSolver::set_coefficients(const Array4& W, Real dt) {
       a(k, j, i) = m(k, j, i);
     });
   }
+}
+
+void FlowViscousSolver::precondition(const Array4& r, const Array4& z) const {
+  const bool stacked = stacked_ && stacked_enabled_;
+  if (!prec_ready_) {  // set up only when CG iterates: a state at rest needs no preconditioner
+    if (stacked) {
+      stacked_mg_.setup(stacked_op_);
+    } else {
+      prec_mg_[0].setup(prec_op_[0]);
+      prec_mg_[1].setup(prec_op_[1]);
+    }
+    prec_ready_ = true;
+  }
+  if (!stacked) {
+    prec_mg_[0].vcycle(component(r, 0), component(z, 0));
+    prec_mg_[1].vcycle(component(r, 1), component(z, 1));
+    return;
+  }
+  const Grid g = setup_.grid;
+  stack_fields(g, r, stacked_r_);
+  stacked_mg_.vcycle(stacked_r_, stacked_z_);
+  unstack_fields(g, stacked_z_, z);
 }
 
 FlowStepStats FlowViscousSolver::solve(const Array4& U, const Array4& W, Real dt) {
@@ -419,16 +495,7 @@ FlowStepStats FlowViscousSolver::solve(const Array4& U, const Array4& W, Real dt
       b(1, k, j, i) -= a0(1, k, j, i);
     });
     auto op = [&](const Array4& in, const Array4& out) { apply_momentum(in, out, true); };
-    bool prec_ready = false;
-    auto prec = [&](const Array4& r, const Array4& z) {
-      if (!prec_ready) {  // set up only when CG iterates: a state at rest needs no preconditioner
-        prec_mg_[0].setup(prec_op_[0]);
-        prec_mg_[1].setup(prec_op_[1]);
-        prec_ready = true;
-      }
-      prec_mg_[0].vcycle(component(r, 0), component(z, 0));
-      prec_mg_[1].vcycle(component(r, 1), component(z, 1));
-    };
+    auto prec = [&](const Array4& r, const Array4& z) { precondition(r, z); };
     // Velocities below 1e-15 m/s are not resolved: a bed at rest to round-off needs no iterations.
     SolveControls vctl = ctl;
     vctl.atol = 1e-15 * mass_norm;

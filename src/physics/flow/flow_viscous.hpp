@@ -44,10 +44,18 @@ class FlowViscousSolver {
   // it off to check both paths agree; turning it on where the edge is open is ignored.
   bool ghost_free_apply() const { return edge_covered_ && ghost_free_enabled_; }
   void enable_ghost_free_apply(bool on) { ghost_free_enabled_ = on; }
+  // z = B r: the block preconditioner of the momentum solve (coefficients from set_coefficients).
+  // Without periodic x both blocks share one V-cycle side by side; tests turn that off to compare.
+  void precondition(const Array4& r, const Array4& z) const;
+  void enable_stacked_preconditioner(bool on) {
+    stacked_enabled_ = on;
+    prec_ready_ = false;
+  }
 
  private:
   void fill_bc(const Array4& V, int c0, bool homogeneous) const;
   void fold_ghosts(const Array4& F) const;
+  void stack_preconditioner_blocks() const;  // prec_op_[0], [1] side by side into stacked_op_
 
   FlowSetup setup_;
   EBGeometry eb_;
@@ -60,7 +68,15 @@ class FlowViscousSolver {
   Array3 eta_, lambda_, mass_;
   Array4 vel_, rhs_, force_, T_, rhsT_;
   CellOperator prec_op_[2], cond_op_;
-  Multigrid prec_mg_[2], cond_mg_;
+  mutable Multigrid prec_mg_[2];
+  Multigrid cond_mg_;
+  mutable bool prec_ready_ = false;  // the V-cycles are set up for the current coefficients
+  bool stacked_enabled_ = true;
+  // The two blocks on one 2 nx x ny grid, one V-cycle for both (not with periodic x).
+  bool stacked_ = false;
+  CellOperator stacked_op_;
+  mutable Multigrid stacked_mg_;
+  Array3 stacked_r_, stacked_z_;
   PcgWorkspace ws_vel_, ws_T_;
   Array4 zero_, affine0_;  // wall values of the momentum operator (A applied to 0)
 };

@@ -3,7 +3,7 @@
 // granular material inside (level set ls = |x - c| - R, fluid where ls < 0).
 //
 // Rules, chosen so that every quantity follows from corner signs and exact edge crossings only:
-// - a corner is fluid iff ls < 0 (a corner exactly on the circle counts as wall);
+// - a corner is fluid iff ls < -1e-13 R (a corner on the circle, to round-off, counts as wall);
 // - an edge with both corners fluid has aperture 1, both wall 0 (even where the circle dips
 //   through it near tangency: the cells on both sides then agree, the lost cap is O(h^3));
 // - an edge with one fluid corner is cut at the analytic crossing with the circle;
@@ -33,8 +33,11 @@ KOKKOS_INLINE_FUNCTION Real circle_level_set(const CircleWall& w, Real x, Real y
   return kmath::sqrt(sqr(x - w.xc) + sqr(y - w.yc)) - w.R;
 }
 
+// A corner on the circle counts as wall, also when round-off puts it a few ulps inside: a grid whose
+// vertices lie on the circle (R = 5 h: the (3, 4, 5) vertices of a 16x16 tumbler) otherwise got cells
+// of kappa 5e-31 with apertures 1e-15 of pure noise, and lost mass at 3e-7 within 0.01 s.
 KOKKOS_INLINE_FUNCTION bool is_fluid_point(const CircleWall& w, Real x, Real y) {
-  return circle_level_set(w, x, y) < 0;
+  return circle_level_set(w, x, y) < -Real(1e-13) * w.R;
 }
 
 // Half length of the chord the circle cuts from a grid line at distance d from the centre;

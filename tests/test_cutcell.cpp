@@ -242,6 +242,40 @@ TEST(CutCellGeometry, GridAlignedCircleIsFinite) {
   EXPECT_LT(worst, 1e-13);
 }
 
+// The 16x16 tumbler's drum (R = 5 h, origin -8 h: not binary fractions) has vertices on the circle
+// at the (3, 4, 5) points, where round-off put the level set a few ulps below zero: cells of kappa
+// 5e-31 with apertures of 1e-15 (noise) appeared, and the run lost mass at 3e-7 within 0.01 s.
+// A corner within 1e-13 R of the circle is wall: no cell is cut by less than round-off.
+TEST(CutCellGeometry, VerticesOnTheCircleByRoundOffGiveNoSlivers) {
+  for (int n : {16, 32}) {  // 10 and 26 cells across: R = 5 h (3, 4, 5) and 13 h (5, 12, 13)
+    gf::Grid g;
+    g.nx = g.ny = n;
+    g.ng = 2;
+    const Real R = 0.05, L = 2 * R * n / (n - 6);
+    g.dx = g.dy = L / n;
+    g.x0 = g.y0 = -L / 2;
+    const gf::CircleWall w{0, 0, R};
+    const HostEB h = to_host(build_circle_geometry(g, w));
+    Real smallest = 1, area = 0;
+    for (int j = 0; j < g.nj(); ++j)
+      for (int i = 0; i < g.ni(); ++i) {
+        const gf::CutCellGeom c = cell_of(h, j, i);
+        if (c.kappa > 0) smallest = std::min(smallest, c.kappa);
+        for (Real a : {c.ax_lo, c.ax_hi, c.ay_lo, c.ay_hi}) {
+          if (a > 0) {
+            EXPECT_GT(a, 1e-6) << "n " << n << " cell " << i << "," << j;
+          }
+        }
+        area += c.kappa * g.dx * g.dy;
+      }
+    std::printf("  %dx%d drum: smallest cut cell kappa %.3g\n", n, n, smallest);
+    EXPECT_GT(smallest, 1e-6) << n;
+    Real poly_len, poly_area;
+    inscribed_polygon(g, w, poly_len, poly_area);
+    EXPECT_NEAR(area, poly_area, 1e-13 * poly_area) << n;
+  }
+}
+
 // Near tangency the circle dips through a single edge (both its corners outside). That edge is
 // closed on both sides: the cell above is covered, the one below cut by a chord of its side edges.
 TEST(CutCellGeometry, DipThroughOneEdgeIsClosedConsistently) {

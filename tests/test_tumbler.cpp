@@ -112,6 +112,18 @@ TEST(Tumbler, CoulombWallSlidesWithoutFrictionAndSticksWithIt) {
   }
 }
 
+// The coarsest grid the case accepts starts from rest with either wall: its first steps (the bed at
+// rest, the wall already turning) are the hardest solves of a run. The Coulomb wall's first step took
+// 429 CG iterations at 16x16, over the former limit of 400.
+TEST(Tumbler, CoarsestGridStartsWithEitherWall) {
+  for (const char* wall : {"tumbler.wall_friction=noslip", "tumbler.wall_friction=coulomb"}) {
+    auto sp = build_tumbler({"grid.nx=16", "grid.ny=16", wall});
+    auto& s = dynamic_cast<Tumbler&>(*sp);
+    SCOPED_TRACE(wall);
+    run_bounded_and_conservative(s, 0.01);
+  }
+}
+
 TEST(Tumbler, ExtremeVariantFastRotationAndStrongSegregationStaysBoundedAndConservative) {
   auto sp = build_tumbler({"grid.nx=24", "grid.ny=24", "tumbler.rotation_rps=0.5", "segregation.S0=15"});
   run_bounded_and_conservative(dynamic_cast<Tumbler&>(*sp), 0.2);

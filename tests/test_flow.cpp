@@ -415,14 +415,13 @@ TEST(FlowSegregation, SegregationIndexIsZeroMixedAndOneSegregated) {
 // start to fall with mass conserved.
 TEST(FlowDamBreak, FineGridSolvesConvergeFromAFarWarmStart) {
   auto s = build("dam-break", {"grid.nx=256", "grid.ny=128"});
-  auto& f = flow(*s);
   const double m0 = s->diagnostics().total_mass;
   for (int step = 0; step < 4; ++step) {
     ASSERT_NO_THROW(s->advance(s->stable_dt())) << "step " << step;
     const auto names = s->extra_columns();
     const auto values = s->extra_values();
     std::printf("  step %d: viscous iterations %g, relative residual %.2e\n", step, values[0], values[1]);
-    EXPECT_LT(values[0], f.setup().solver_max_iterations);
+    EXPECT_LT(values[0], 400);  // the former iteration limit (now 1000)
   }
   EXPECT_NEAR(s->diagnostics().total_mass, m0, 1e-12 * m0);
   EXPECT_GT(s->diagnostics().kinetic_energy, 0);

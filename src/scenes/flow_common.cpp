@@ -24,7 +24,7 @@ void declare_flow(config::Schema& s) {
   s.real("flow.Phi_vacuum", 1e-10, "below this Phi a cell is vacuum: u = T = 0, HLL replaces HLLC").positive().below(1e-3);
   s.real("flow.Phi_mass_floor", 1e-6, "floor of Phi in the implicit solves' mass term").positive().below(0.1);
   s.real("flow.solver_rtol", 1e-8, "relative residual of the implicit solves (CG)").positive().below(1.0);
-  s.integer("flow.solver_max_iterations", 400, "CG iteration limit of the implicit solves").min(1);
+  s.integer("flow.solver_max_iterations", 1000, "CG iteration limit of the implicit solves").min(1);
   s.choice("boundary.x", "periodic", {"periodic", "wall"}, "x boundaries");
   s.choice("boundary.y", "wall", {"periodic", "wall"}, "y boundaries");
   s.choice("boundary.wall_slip", "no-slip", {"no-slip", "free-slip"}, "viscous condition on plane walls");

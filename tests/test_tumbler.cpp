@@ -92,6 +92,20 @@ TEST(Tumbler, CoarseDrumConservesMassKeepsBoundsAndTheWallDragsTheBed) {
   EXPECT_NEAR(median, 1.0, 0.1);
 }
 
+// The "few seconds": the coarsest tumbler for 2 s (a tenth of a turn, the surface past the
+// repose angle and flowing), bounds every step, mass and small mass to 1e-12, and the bed below the
+// flowing layer still turning with the drum.
+TEST(Tumbler, CoarsestDrumForTwoSecondsStaysBoundedConservativeAndDragged) {
+  auto sp = build_tumbler({"grid.nx=16", "grid.ny=16"});
+  auto& s = dynamic_cast<Tumbler&>(*sp);
+  run_bounded_and_conservative(s, 2.0);
+  if (HasFatalFailure()) return;
+  const double median = deep_bed_speed_ratio(s);
+  std::printf("tumbler 16x16, t = 2 s (%lld steps): bed speed / drum speed %.3f\n",
+              static_cast<long long>(s.state().step), median);
+  EXPECT_NEAR(median, 1.0, 0.1);
+}
+
 // Coulomb wall: without friction (mu = 0) the drum slides past the bed, which stays at rest; with
 // mu = 0.5 the traction needed to spin the bed up (within 0.1 s) is far below mu p, so it sticks like no-slip.
 // Bounds and conservation as for no-slip.

@@ -226,6 +226,22 @@ void FlowScene<kSeg>::local_sources(Real dt) {
   });
 }
 
+// 0 <= phi <= Phi follows from the Phi update only where a cell's outflow stays below its content;
+// HLL's diffusion can break that in a nearly empty cell receiving small-rich material (a 16x16 drum
+// at t = 20 s: Phi = 6.6e-12, phi = 7.6e-12 at the top of the drum). Below Phi_vacuum the cell
+// holds no material in the model's sense (u = T = 0): its phi is put back into [0, Phi]. The small
+// mass this changes is below Phi_vacuum per cell, 1e-10 of a full cell.
+template <bool kSeg>
+void FlowScene<kSeg>::clamp_small_in_vacuum(const Array4& U) const {
+  if constexpr (kSeg) {
+    const Real vac = setup_.Phi_vacuum;
+    par_for("flow_clamp_small_in_vacuum", state_.grid.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+      const Real Phi = U(kPhi, k, j, i);
+      if (Phi < vac) U(kSmall, k, j, i) = clamp(U(kSmall, k, j, i), Real(0), max2(Phi, Real(0)));
+    });
+  }
+}
+
 template <bool kSeg>
 void FlowScene<kSeg>::advance(Real dt) {
   {
@@ -233,6 +249,7 @@ void FlowScene<kSeg>::advance(Real dt) {
     auto L = [&](const Array4& U, const Array4& dUdt) { rhs(U, dUdt); };
     auto F = [&](const Array4& U) {
       if (srd_) srd_->apply(U, NV);  // small cut cells: a conservative, bound-keeping convex average
+      if constexpr (kSeg) clamp_small_in_vacuum(U);
       fill(U);
     };
     ssp_rk2(state_.grid, NV, dt, state_.U, U0_, dUdt_, L, F);

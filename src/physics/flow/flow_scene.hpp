@@ -65,6 +65,7 @@ class FlowScene final : public Scene {
   void rhs_embedded(const Array4& dUdt) const;
   flow::FlowFaceFlux<kSeg> face_flux() const;  // the face-flux functor over the current primitives
   void set_covered_primitives() const;  // covered cells: wall velocity, no material
+  void clamp_small_in_vacuum(const Array4& U) const;  // phi into [0, Phi] where Phi < Phi_vacuum
 
   FlowSetup setup_;
   MirrorParity parity_;

@@ -85,6 +85,9 @@ int run_command(const std::string& case_file, const std::vector<std::string>& se
   const gf::RunSummary s = gf::run_scene(scene, ctl);
   std::printf("finished: t = %.6g s, %lld steps, %.2f s wall, %.3e cell-updates/s, %d snapshots\n",
               scene.state().time, s.steps, s.wall_seconds, s.cell_updates_per_second, s.snapshots);
+  if (s.rejected_steps > 0)
+    std::printf("rejected steps: %lld (taken again with half the step; the first ten are listed above)\n",
+                s.rejected_steps);
   std::printf("mass: %.15e -> %.15e (rel. change %.2e)\n", s.initial.total_mass, s.final.total_mass,
               s.initial.total_mass != 0 ? (s.final.total_mass - s.initial.total_mass) / s.initial.total_mass : 0.0);
   std::printf("wall time by phase:\n");

@@ -58,8 +58,9 @@ class FaultyScene final : public gf::Scene {
   void advance(gf::Real dt) override {
     const gf::Array4 U = state_.U;
     gf::par_for("faulty_advance", state_.grid.all(), KOKKOS_LAMBDA(int k, int j, int i) { U(0, k, j, i) += dt; });
-    if (state_.step + 1 == throw_step_) throw gf::NumericalError("pressure solver did not converge (test)");
-    if (state_.step + 1 == poison_step_) set_value(state_, 1, 5, 2, std::numeric_limits<double>::quiet_NaN());
+    const bool faulty = dt > good_below_dt;
+    if (faulty && state_.step + 1 == throw_step_) throw gf::NumericalError("pressure solver did not converge (test)");
+    if (faulty && state_.step + 1 == poison_step_) set_value(state_, 1, 5, 2, std::numeric_limits<double>::quiet_NaN());
     state_.time += dt;
     ++state_.step;
   }
@@ -70,6 +71,7 @@ class FaultyScene final : public gf::Scene {
   }
   void refresh_ghosts() override { ++refreshes; }
   int refreshes = 0;
+  gf::Real good_below_dt = 0;  // the faults happen only with steps above this (0: always)
 
  private:
   long long poison_step_, throw_step_;
@@ -190,6 +192,42 @@ TEST_F(FailureTest, NumericalErrorInsideAdvanceAlsoLeavesTheLastGoodState) {
   const gf::io::Snapshot good = gf::io::read_snapshot(gf::failed_last_good_path(ctl));
   EXPECT_EQ(good.step, 2);
   for (double v : good.find("Phi")->data) EXPECT_EQ(v, 0.25 + 2 * 0.125);
+}
+
+// A step that goes bad only with too large a step is taken again from the last good state with half
+// the step: the run finishes, and nothing of the rejected attempts is left in the state (Phi grows
+// by exactly dt per accepted step, so Phi = 0.25 + t_end).
+TEST_F(FailureTest, BadStepIsRetriedWithHalfTheStepFromTheLastGoodState) {
+  for (const bool throws : {false, true}) {
+    FaultyScene scene(throws ? -1 : 3, throws ? 5 : -1);
+    scene.good_below_dt = 0.05;  // 0.125 and 0.0625 fail, 0.03125 passes
+    const fs::path out = dir_ / (throws ? "throw" : "poison");
+    fs::create_directories(out);
+    gf::RunControl ctl = control_in(out.string());
+    ctl.step_retries = 4;
+    const gf::RunSummary s = gf::run_scene(scene, ctl);
+    EXPECT_EQ(s.rejected_steps, 2) << throws;
+    EXPECT_EQ(scene.state().time, 2.0) << throws;
+    const auto Phi = gf::interior_to_host(scene.state().grid, scene.state().U, 0);
+    for (double v : Phi) EXPECT_EQ(v, 0.25 + 2.0) << throws;
+    EXPECT_FALSE(fs::exists(gf::failed_last_good_path(ctl))) << throws;
+  }
+}
+
+// A fault at any step size still stops the run after the retries, saying so, with the last good state.
+TEST_F(FailureTest, PersistentFaultStopsAfterTheRetries) {
+  FaultyScene scene(3, -1);
+  gf::RunControl ctl = control_in(dir_.string());
+  ctl.step_retries = 2;
+  try {
+    gf::run_scene(scene, ctl);
+    FAIL() << "expected gf::NumericalError";
+  } catch (const gf::NumericalError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("after 2 retries with the step halved, dt = 0.03125 s"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("t = 0.25 s, step 2"), std::string::npos) << msg;  // the last good state
+  }
+  EXPECT_EQ(gf::io::read_snapshot(gf::failed_last_good_path(ctl)).step, 2);
 }
 
 TEST_F(FailureTest, BadInitialStateIsReportedWithoutAGoodStateFile) {

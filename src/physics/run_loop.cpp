@@ -121,33 +121,36 @@ RunSummary run_scene(Scene& scene, const RunControl& ctl) {
     write_checkpoint(checkpoint_path(ctl.out_dir, ctl.case_name), scene, loop, ctl.case_toml);
   };
 
-  // The last good state, kept on the device so that a step that goes bad can still leave it behind:
-  // two buffers, filled by the non-finite check itself (one pass over U), the one at `good` is the
-  // state of good_time/good_step. Only kept when output is on (else there is nowhere to write it).
+  // The last good state, kept on the device so that a step that goes bad can be retried or still
+  // leave it behind: two buffers, filled by the non-finite check itself (one pass over U), the one at
+  // `good` is the state of good_time/good_step. Kept when output is on (to write it) or steps may be
+  // retried (to roll back).
   Array4 saved[2];
   int good = 0;
   double good_time = st.time;
   long long good_step = st.step;
-  if (ctl.write_output)
+  const bool keep_good = ctl.write_output || ctl.step_retries > 0;
+  if (keep_good)
     for (Array4& a : saved) a = Array4("U_last_good", st.layout.nvar(), grid.nk(), grid.nj(), grid.ni());
   bool have_good = false;  // the initial (or restored) state passed its check
   bool in_step = false;
   // Rolls the scene back to the last good state (when a step was in progress), writes it, and
   // returns the error to throw.
+  auto roll_back = [&] {
+    Kokkos::deep_copy(st.U, saved[good]);
+    st.time = good_time;
+    st.step = good_step;
+    try {
+      scene.refresh_ghosts();
+    } catch (const std::exception&) {
+      // A scene without refresh_ghosts still writes its interior, which is what was restored.
+    }
+  };
   auto failure = [&](const std::string& what) {
     std::string text = "state went bad at " + when(st) + ": " + what;
     if (!have_good) return NumericalError(text + " (the initial state: there is no good state to write)");
     if (!ctl.write_output) return NumericalError(text + " (output off: last good state not written)");
-    if (in_step) {
-      Kokkos::deep_copy(st.U, saved[good]);
-      st.time = good_time;
-      st.step = good_step;
-      try {
-        scene.refresh_ghosts();
-      } catch (const std::exception&) {
-        // A scene without refresh_ghosts still writes its interior, which is what was restored.
-      }
-    }
+    if (in_step) roll_back();
     try {
       const std::string path = failed_last_good_path(ctl);
       io::write_snapshot(path, snapshot_of(scene));
@@ -157,16 +160,20 @@ RunSummary run_scene(Scene& scene, const RunControl& ctl) {
     }
     return NumericalError(text);
   };
-  // Checks the state after a step (or the initial one); on success it becomes the last good state.
-  auto check = [&] {
+  // Checks the state after a step (or the initial one): what is wrong with it, or nothing, and then
+  // it is the last good state.
+  auto problem = [&]() -> std::optional<std::string> {
     ScopedPhase phase("state_check");
     const int next = have_good ? 1 - good : good;
-    const auto bad = ctl.write_output ? find_non_finite_and_save(st, saved[next]) : find_non_finite(st);
-    if (bad) throw failure(*bad);
-    if (auto out_of_bounds = scene.check_state()) throw failure(*out_of_bounds);
+    if (auto bad = keep_good ? find_non_finite_and_save(st, saved[next]) : find_non_finite(st)) return bad;
+    if (auto out_of_bounds = scene.check_state()) return out_of_bounds;
     good = next;
     good_time = st.time;
     good_step = st.step;
+    return std::nullopt;
+  };
+  auto check = [&] {
+    if (auto what = problem()) throw failure(*what);
   };
 
   if (ctl.write_output) {
@@ -189,12 +196,30 @@ RunSummary run_scene(Scene& scene, const RunControl& ctl) {
     const double target = std::min(loop.next_output, ctl.t_end);
     if (st.time + dt > target - 1e-3 * dt) dt = target - st.time;
     in_step = true;
-    try {
-      scene.advance(dt);
-    } catch (const NumericalError& e) {  // e.g. an implicit solver that did not converge
-      throw failure(e.what());
+    // A step that goes bad (non-finite, a bound, a solver that did not converge) is taken again from
+    // the last good state with half the step, up to step_retries times; then the run fails.
+    for (int retry = 0;; ++retry) {
+      std::optional<std::string> what;
+      try {
+        scene.advance(dt);
+        what = problem();
+      } catch (const NumericalError& e) {  // e.g. an implicit solver that did not converge
+        what = e.what();
+      }
+      if (!what) break;
+      if (retry >= ctl.step_retries) {
+        if (retry > 0) *what += " (after " + std::to_string(retry) + " retries with the step halved, dt = " +
+                                io::format_double(dt) + " s)";
+        throw failure(*what);
+      }
+      if (sum.rejected_steps < 10)
+        std::fprintf(stderr, "granflow: step %lld at t = %s s rejected (%s); retrying with dt = %s s\n",
+                     static_cast<long long>(good_step + 1), io::format_double(good_time).c_str(), what->c_str(),
+                     io::format_double(0.5 * dt).c_str());
+      ++sum.rejected_steps;
+      roll_back();
+      dt *= 0.5;
     }
-    check();
     in_step = false;
     ++sum.steps;
     loop.last_dt = dt;

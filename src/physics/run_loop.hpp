@@ -2,7 +2,8 @@
 // The time loop shared by every scene: step with the scheme's stable dt (a requested dt_max only
 // lowers it), write snapshots + XDMF + history at output times and checkpoints at checkpoint times,
 // show progress, and check the state after every step. A state that goes bad (non-finite, a scene
-// bound violated, a NumericalError from the scene's own solvers) stops the run with a
+// bound violated, a NumericalError from the scene's own solvers) is retried from the last good state
+// with half the step (RunControl::step_retries times); after that it stops the run with a
 // gf::NumericalError naming time, step, cell and fields, after the last good state has been
 // written as <case>_failed_last_good.h5.
 #include <optional>
@@ -21,6 +22,7 @@ struct RunControl {
   Real output_interval = 0;     // simulated time between snapshots; 0: only the initial and final state
   Real checkpoint_interval = 0; // simulated time between checkpoints; 0: only at the end of the run
   long long max_steps = -1;     // stop at this step number, counted from the original start (< 0: no limit)
+  int step_retries = 0;         // a bad step is retried from the last good state with dt halved, this often
   bool write_output = true;
   bool progress = true;
   std::string case_toml;             // the resolved case, embedded in every checkpoint
@@ -29,6 +31,7 @@ struct RunControl {
 
 struct RunSummary {
   long long steps = 0;  // taken by this call
+  long long rejected_steps = 0;  // bad steps taken again with half the step
   double wall_seconds = 0;
   double cell_updates_per_second = 0;
   int snapshots = 0;    // written by this call

@@ -41,6 +41,10 @@ void declare_common(config::Schema& s, const std::string& scene) {
   s.real("time.cfl", 0.4, "CFL number of the explicit hyperbolic step").positive().max(1.0);
   s.real("time.dt_max", 1e30, "upper bound on the time step [s]; the stable step always limits it").positive();
   s.integer("time.max_steps", -1, "stop after this many steps (-1: no limit)").min(-1);
+  s.integer("time.step_retries", 4,
+            "a step that goes bad (a bound, a non-finite value, a solver) is taken again from the last good "
+            "state with half the step, at most this many times (0: the run stops at once)")
+      .min(0).max(30);
   s.real("output.interval", 0.0, "simulated time between snapshots [s] (0: initial and final only)").min(0.0);
   s.real("output.checkpoint_interval", 0.0,
          "simulated time between checkpoints <name>_checkpoint.h5 [s] (0: only at the end); "
@@ -69,6 +73,7 @@ RunControl run_control_from(const config::Params& p, const std::string& out_over
   c.t_end = p.real("time.t_end");
   c.dt_max = p.real("time.dt_max");
   c.max_steps = p.integer("time.max_steps");
+  c.step_retries = p.integer("time.step_retries");
   c.output_interval = p.real("output.interval");
   c.checkpoint_interval = p.real("output.checkpoint_interval");
   c.write_output = p.boolean("output.enabled");

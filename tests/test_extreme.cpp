@@ -259,13 +259,10 @@ TEST(Extreme, BedFallingFreelyAndLanding) {
   EXPECT_NEAR(r.dt.front(), std::sqrt(0.4 * (0.1 / 16) / 9.81), 1e-12);
 }
 
+// Session 2 recorded a failure here (Phi = 0.63505 > Phimax = 0.632 at step 65) and skipped the test; on
+// the session-3 code it holds every bound at every step without any step retry.
 TEST(Extreme, InviscidPressurelessBedFallingAndLanding) {
-  GTEST_SKIP() << "known failure: with flow.viscous = false the falling bed (4x32) breaks Phi < Phimax at step 65, "
-                  "t = 0.1012 s, cell (0, 3): Phi = 0.63505 > 0.632. The explicit source leaves the vacuum fronts "
-                  "with non-uniform velocity; a pressureless bed (T = 0, Phi < Phi0, no sound speed) compresses "
-                  "without resistance, and the step, chosen while the cell was below Phi0, cannot see the yield "
-                  "pressure that appears within it. Needs a packing-preserving flux limiter or step rejection.";
-  Case c = load("falling-bed", {"flow.viscous=false"});
+  Case c = load("falling-bed", {"flow.viscous=false", "time.step_retries=0"});
   run_checked<false>(c, 1000);
 }
 

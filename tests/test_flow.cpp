@@ -380,6 +380,32 @@ TEST(FlowSegregation, MixedZonePacksDenserThanAPureBedAndBoundsHold) {
 
 // history.csv's segregation index: 0 for the mixed start, 1 when every bed cell is pure, and the
 // mass-weighted standard deviation over sqrt(cm (1 - cm)) for a two-valued state (host formula).
+// Below Phi_vacuum (1e-10) a cell holds no material in the model's sense, and HLL's diffusion can leave
+// phi a little above Phi there (a 16x16 drum stopped at Phi = 6.6e-12, phi = 7.6e-12). One step puts it
+// back into [0, Phi]; the small mass changes by no more than the excess, the mass not at all.
+TEST(FlowSegregation, SmallMassAboveThePhaseInAVacuumCellIsPutBackInBounds) {
+  auto s = build("dam-break", {"segregation.enabled=true"});
+  auto& f = dynamic_cast<gf::FlowScene<true>&>(*s);
+  const gf::Grid g = f.state().grid;
+  const int jv = g.ng + g.ny - 1, iv = g.ng + g.nx - 1;  // the top right corner: far from the column
+  const double Phi_v = 5e-12, phi_v = 7e-12;
+  {
+    auto U = Kokkos::create_mirror_view_and_copy(gf::HostSpace(), f.state().U);
+    ASSERT_EQ(U(gf::flow::kPhi, 0, jv, iv), 0.0) << "the corner starts as vacuum";
+    U(gf::flow::kPhi, 0, jv, iv) = Phi_v;
+    U(gf::flow::kSmall, 0, jv, iv) = phi_v;
+    Kokkos::deep_copy(f.state().U, U);
+  }
+  ASSERT_TRUE(f.check_state().has_value()) << "the planted state breaks phi <= Phi";
+  const auto d0 = f.diagnostics();
+  s->advance(s->stable_dt());
+  EXPECT_FALSE(f.check_state().has_value()) << *f.check_state();
+  const auto d1 = f.diagnostics();
+  EXPECT_NEAR(d1.total_mass, d0.total_mass, 1e-12 * d0.total_mass);
+  const double V = g.dx * g.dy;
+  EXPECT_LE(std::abs(d1.total_small - d0.total_small), (phi_v - Phi_v) * V + 1e-13 * d0.total_small);
+}
+
 TEST(FlowSegregation, SegregationIndexIsZeroMixedAndOneSegregated) {
   auto s = build("segregation-packing", {"grid.ny=16"});
   auto& f = dynamic_cast<gf::FlowScene<true>&>(*s);

@@ -134,9 +134,7 @@ RunSummary run_scene(Scene& scene, const RunControl& ctl) {
     for (Array4& a : saved) a = Array4("U_last_good", st.layout.nvar(), grid.nk(), grid.nj(), grid.ni());
   bool have_good = false;  // the initial (or restored) state passed its check
   bool in_step = false;
-  // Rolls the scene back to the last good state (when a step was in progress), writes it, and
-  // returns the error to throw.
-  auto roll_back = [&] {
+  auto roll_back = [&] {  // to the last good state
     Kokkos::deep_copy(st.U, saved[good]);
     st.time = good_time;
     st.step = good_step;
@@ -146,6 +144,8 @@ RunSummary run_scene(Scene& scene, const RunControl& ctl) {
       // A scene without refresh_ghosts still writes its interior, which is what was restored.
     }
   };
+  // Rolls the scene back to the last good state (when a step was in progress), writes it, and
+  // returns the error to throw.
   auto failure = [&](const std::string& what) {
     std::string text = "state went bad at " + when(st) + ": " + what;
     if (!have_good) return NumericalError(text + " (the initial state: there is no good state to write)");

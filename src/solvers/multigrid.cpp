@@ -14,10 +14,6 @@ namespace {
 // two coarse centres: to the parent, half the face inside the parent (g_in = 2 w_in); to q, the face
 // between them in series with half the face inside q. Constant coefficients give 3/4, 1/4 (bilinear);
 // across a 1e8 jump or a wall (w = 0) the weight goes to the side f is coupled to.
-struct InterpolationWeights {
-  int parent, q;
-  Real w_parent, w_q;
-};
 
 // Face value of a face line: x faces wx(k, line, f) or y faces wy(k, f, line), f an interior face index.
 KOKKOS_INLINE_FUNCTION Real face_value(const Array3& w, const int xdir, const int k, const int line, const int f,
@@ -27,25 +23,21 @@ KOKKOS_INLINE_FUNCTION Real face_value(const Array3& w, const int xdir, const in
 
 KOKKOS_INLINE_FUNCTION int wrap(const int f, const int n) { return f < 0 ? f + n : (f >= n ? f - n : f); }
 
-KOKKOS_INLINE_FUNCTION InterpolationWeights interpolation_weights(const Array3& w, const int xdir, const int k,
-                                                                  const int line, const int f, const int nf,
-                                                                  const int nc, const int periodic, const int ng) {
-  InterpolationWeights iw;
-  iw.parent = f / 2;
+// Outer coarse neighbour q of fine index f (parent f / 2) in a direction of nc coarse cells; the
+// parent itself where there is none (its weight is then 0).
+KOKKOS_INLINE_FUNCTION int outer_coarse(const int f, const int nc, const int periodic) {
+  const int parent = f / 2, q = f % 2 == 0 ? parent - 1 : parent + 1;
+  if (q >= 0 && q < nc) return q;
+  return periodic ? wrap(q, nc) : parent;
+}
+
+// Weight of q in fine cell f's interpolation (the parent gets 1 minus it).
+KOKKOS_INLINE_FUNCTION Real outer_weight(const Array3& w, const int xdir, const int k, const int line, const int f,
+                                         const int nf, const int nc, const int periodic, const int ng) {
   const int even = f % 2 == 0;
-  iw.q = even ? iw.parent - 1 : iw.parent + 1;
   const Real w_in = face_value(w, xdir, k, line, f | 1, ng);
   Real g_out = 0;
-  bool exists = true;
-  if (iw.q < 0 || iw.q >= nc) {
-    if (periodic) {
-      iw.q = wrap(iw.q, nc);
-    } else {
-      exists = false;
-      iw.q = iw.parent;
-    }
-  }
-  if (exists) {
+  if (outer_coarse(f, nc, periodic) != f / 2) {
     const int across = even ? f : f + 1;    // face between f and q
     const int inside = even ? f - 1 : f + 2;  // face inside q (2 q + 1)
     const Real w1 = face_value(w, xdir, k, line, periodic ? wrap(across, nf) : across, ng);
@@ -57,9 +49,7 @@ KOKKOS_INLINE_FUNCTION InterpolationWeights interpolation_weights(const Array3& 
   // f's own (injection). Weighting q alone there left the parent's wall and mass, which the coarse
   // operator lumps into the parent, without any fine cell to act on: the drum's V-cycle diverged.
   const Real g_in = 2 * w_in, g = g_in + g_out;
-  iw.w_parent = (w_in > 0 && g > 0) ? g_in / g : Real(1);
-  iw.w_q = (w_in > 0 && g > 0) ? g_out / g : Real(0);
-  return iw;
+  return (w_in > 0 && g > 0) ? g_out / g : Real(0);
 }
 
 struct LevelShape {
@@ -179,24 +169,16 @@ void compute_interpolation_weights(const CellOperator& fine, const CellOperator&
   const Array3 wx = fine.wx, wy = fine.wy;
   const int nxc = coarse.grid.nx, nyc = coarse.grid.ny;
   par_for("gf::mg_interpolation_weights", fine.grid.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    wqx(k, j, i) = interpolation_weights(wx, 1, k, j, i - f.ng, f.nx, nxc, f.periodic_x, f.ng).w_q;
-    wqy(k, j, i) = interpolation_weights(wy, 0, k, i, j - f.ng, f.ny, nyc, f.periodic_y, f.ng).w_q;
+    wqx(k, j, i) = outer_weight(wx, 1, k, j, i - f.ng, f.nx, nxc, f.periodic_x, f.ng);
+    wqy(k, j, i) = outer_weight(wy, 0, k, i, j - f.ng, f.ny, nyc, f.periodic_y, f.ng);
   });
-}
-
-// Outer coarse neighbour of fine index fi (parent fi / 2) in a direction of nc coarse cells; the
-// parent itself where there is none (its weight is then 0).
-KOKKOS_INLINE_FUNCTION int outer_coarse(const int fi, const int nc, const int periodic) {
-  const int parent = fi / 2, q = fi % 2 == 0 ? parent - 1 : parent + 1;
-  if (q >= 0 && q < nc) return q;
-  return periodic ? wrap(q, nc) : parent;
 }
 
 // Coarse rhs = P^T r, zero on dead coarse cells.
 void restrict_residual(const CellOperator& fine, const Array3& wqx, const Array3& wqy, const Array3& r,
                        const CellOperator& coarse, const Array3& coarse_inv_diag, const Array3& bc) {
   const LevelShape f = shape_of(fine);
-  const int nxc = coarse.grid.nx, nyc = coarse.grid.ny, ngc = coarse.grid.ng;
+  const int ngc = coarse.grid.ng;
   par_for("gf::mg_restrict", coarse.grid.interior(), KOKKOS_LAMBDA(const int k, const int J, const int I) {
     if (coarse_inv_diag(k, J, I) == 0) {
       bc(k, J, I) = 0;
@@ -210,7 +192,7 @@ void restrict_residual(const CellOperator& fine, const Array3& wqx, const Array3
         if (!f.periodic_y) continue;
         jf = wrap(jf, f.ny);
       }
-      const int inner_y = dj == 0 || dj == 1;  // fine row inside coarse row Jc (its parent)
+      const int inner_y = dj == 0 || dj == 1;  // a fine row of coarse row Jc (its parent)
       for (int di = -1; di <= 2; ++di) {
         int iff = 2 * Ic + di;
         if (iff < 0 || iff >= f.nx) {
@@ -219,11 +201,10 @@ void restrict_residual(const CellOperator& fine, const Array3& wqx, const Array3
         }
         const int inner_x = di == 0 || di == 1;
         const Real qx = wqx(k, jf + f.ng, iff + f.ng), qy = wqy(k, jf + f.ng, iff + f.ng);
-        // Weight of (Jc, Ic) in the fine cell's interpolation: 1 - q as its parent, q as its outer
-        // neighbour (where it has none, the outer index is the parent and q = 0).
-        const Real wxv = (inner_x ? 1 - qx : Real(0)) + (outer_coarse(iff, nxc, f.periodic_x) == Ic ? qx : Real(0));
-        const Real wyv = (inner_y ? 1 - qy : Real(0)) + (outer_coarse(jf, nyc, f.periodic_y) == Jc ? qy : Real(0));
-        const Real w = wxv * wyv;
+        // Weight of (Jc, Ic) in the fine cell's interpolation: 1 - q as its parent (the 2 x 2 inside),
+        // q as its outer neighbour (the ring around: with at least 2 coarse cells a direction, (Jc, Ic)
+        // is the outer neighbour of every ring cell, wrapped or not).
+        const Real w = (inner_x ? 1 - qx : qx) * (inner_y ? 1 - qy : qy);
         if (w != 0) sum += w * r(k, jf + f.ng, iff + f.ng);
       }
     }

@@ -249,7 +249,7 @@ void FlowScene<kSeg>::advance(Real dt) {
     auto L = [&](const Array4& U, const Array4& dUdt) { rhs(U, dUdt); };
     auto F = [&](const Array4& U) {
       if (srd_) srd_->apply(U, NV);  // small cut cells: a conservative, bound-keeping convex average
-      if constexpr (kSeg) clamp_small_in_vacuum(U);
+      clamp_small_in_vacuum(U);  // no-op without segregation
       fill(U);
     };
     ssp_rk2(state_.grid, NV, dt, state_.U, U0_, dUdt_, L, F);

@@ -5,6 +5,7 @@
 
 #include "core/errors.hpp"
 #include "kernels/closures.hpp"
+#include "physics/state_check.hpp"
 #include "solvers/vector_ops.hpp"
 
 namespace gf {
@@ -137,24 +138,19 @@ FlowViscousSolver::FlowViscousSolver(const FlowSetup& setup, const EBGeometry& e
     wall_uy_ = Array3("visc_wall_uy", g.nk(), g.nj(), g.ni());
   }
   if (g.nz > 1) throw InputError("the implicit viscous solver is 2D only (grid.nz = 1)");
-  // One red-black sweep before and after the coarse correction: a weaker V-cycle (factor 0.24 against
-  // 0.11 on a Poisson square) but half the launches, and these small-grid solves are launch-bound.
-  // Measured over 514 steps of the developed 24x24 tumbler (1 thread): 4.8 s -> 3.55 s, 25 -> 28 CG
-  // iterations per step; 48x48 tumbler step 66 -> 36 ms; 128x64 dam break 56 -> 51 ms.
   if (setup.drum) {
     // A drum whose wall stays clear of the outermost cells (the tumbler keeps three covered cells of
     // margin) never reaches a ghost from an uncovered cell: apply_momentum can skip the ghosts.
     const Array3 kap = eb.kappa;
-    int open_edge_cells = 0;
-    par_reduce(
-        "visc_edge_cells_open", g.interior(),
-        KOKKOS_LAMBDA(const int k, const int j, const int i, int& n) {
-          const bool edge = i == g.ng || i == g.ng + g.nx - 1 || j == g.ng || j == g.ng + g.ny - 1;
-          if (edge && kap(k, j, i) > 0) n += 1;
-        },
-        Kokkos::Sum<int>(open_edge_cells));
-    edge_covered_ = open_edge_cells == 0;
+    edge_covered_ = count_cells_where("visc_edge_cells_open", g, KOKKOS_LAMBDA(const int k, const int j, const int i) {
+                      const bool edge = i == g.ng || i == g.ng + g.nx - 1 || j == g.ng || j == g.ng + g.ny - 1;
+                      return edge && kap(k, j, i) > 0;
+                    }) == 0;
   }
+  // One red-black sweep before and after the coarse correction: a weaker V-cycle (factor 0.24 against
+  // 0.11 on a Poisson square) but half the launches, and these small-grid solves are launch-bound.
+  // Measured over 514 steps of the developed 24x24 tumbler (1 thread): 4.8 s -> 3.55 s, 25 -> 28 CG
+  // iterations per step; 48x48 tumbler step 66 -> 36 ms; 128x64 dam break 56 -> 51 ms.
   MultigridOptions mg_options;
   mg_options.pre_sweeps = mg_options.post_sweeps = 1;
   for (auto& mg : prec_mg_) mg = Multigrid(mg_options);

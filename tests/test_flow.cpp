@@ -24,6 +24,23 @@ std::unique_ptr<gf::Scene> build(const std::string& name, std::vector<std::strin
 
 gf::FlowScene<false>& flow(gf::Scene& s) { return dynamic_cast<gf::FlowScene<false>&>(s); }
 
+// A 2-component field on g's cells (ghosts included) of values uniform in [-1, 1).
+gf::Array4 random_velocity(const gf::Grid& g, std::mt19937& rng, const char* name) {
+  std::uniform_real_distribution<double> U(-1, 1);
+  gf::Array4 a(std::string(name), 2, g.nk(), g.nj(), g.ni());
+  auto h = Kokkos::create_mirror_view(a);
+  for (size_t n = 0; n < h.size(); ++n) h.data()[n] = U(rng);
+  Kokkos::deep_copy(a, h);
+  return a;
+}
+
+// sum over the interior of p . q for 2-component fields.
+double velocity_dot(const gf::Grid& g, const gf::Array4& p, const gf::Array4& q) {
+  return gf::sum_over("velocity_dot", g.interior(), KOKKOS_LAMBDA(int k, int j, int i) {
+    return p(0, k, j, i) * q(0, k, j, i) + p(1, k, j, i) * q(1, k, j, i);
+  });
+}
+
 void run_to(gf::Scene& s, double t_end, long long max_steps = -1) {
   gf::RunControl c;
   c.t_end = t_end;
@@ -156,25 +173,11 @@ TEST(FlowViscous, OperatorIsSymmetricPositiveDefiniteWithWallsAndPeriodicity) {
         v.set_coefficients(f.primitives(), 1e-4);
         const auto& g = f.state().grid;
         std::mt19937 rng(7);
-        std::uniform_real_distribution<double> U(-1, 1);
-        auto random_field = [&](const char* name) {
-          gf::Array4 a(std::string(name), 2, g.nk(), g.nj(), g.ni());
-          auto h = Kokkos::create_mirror_view(a);
-          for (size_t n = 0; n < h.size(); ++n) h.data()[n] = U(rng);
-          Kokkos::deep_copy(a, h);
-          return a;
-        };
-        gf::Array4 x = random_field("x"), y = random_field("y"), Ax("Ax", 2, g.nk(), g.nj(), g.ni()),
-                   Ay("Ay", 2, g.nk(), g.nj(), g.ni());
+        const gf::Array4 x = random_velocity(g, rng, "x"), y = random_velocity(g, rng, "y");
+        gf::Array4 Ax("Ax", 2, g.nk(), g.nj(), g.ni()), Ay("Ay", 2, g.nk(), g.nj(), g.ni());
         v.apply_momentum(x, Ax, true);
         v.apply_momentum(y, Ay, true);
-        const gf::Box b = g.interior();
-        auto dot = [&](const gf::Array4& p, const gf::Array4& q) {
-          return gf::sum_over("dot", b, KOKKOS_LAMBDA(int k, int j, int i) {
-            return p(0, k, j, i) * q(0, k, j, i) + p(1, k, j, i) * q(1, k, j, i);
-          });
-        };
-        const double xAy = dot(x, Ay), yAx = dot(y, Ax), xAx = dot(x, Ax);
+        const double xAy = velocity_dot(g, x, Ay), yAx = velocity_dot(g, y, Ax), xAx = velocity_dot(g, x, Ax);
         EXPECT_NEAR(xAy, yAx, 1e-12 * (std::abs(xAy) + std::abs(xAx))) << slip << " " << bx << " " << stress;
         EXPECT_GT(xAx, 0.0);
       }
@@ -192,28 +195,15 @@ TEST(FlowViscous, DrumOperatorIsSymmetricPositiveAndItsGhostFreePathMatches) {
     v.set_coefficients(f.primitives(), 1e-4);
     const auto& g = f.state().grid;
     std::mt19937 rng(11);
-    std::uniform_real_distribution<double> U(-1, 1);
-    auto field = [&](const char* name, bool random) {
-      gf::Array4 a(std::string(name), 2, g.nk(), g.nj(), g.ni());
-      if (!random) return a;
-      auto h = Kokkos::create_mirror_view(a);
-      for (size_t n = 0; n < h.size(); ++n) h.data()[n] = U(rng);
-      Kokkos::deep_copy(a, h);
-      return a;
-    };
-    gf::Array4 x = field("x", true), y = field("y", true), Ax = field("Ax", false), Ay = field("Ay", false),
-               Ax_ghosts = field("Ax_ghosts", false);
+    const gf::Array4 x = random_velocity(g, rng, "x"), y = random_velocity(g, rng, "y");
+    gf::Array4 Ax("Ax", 2, g.nk(), g.nj(), g.ni()), Ay("Ay", 2, g.nk(), g.nj(), g.ni()),
+        Ax_ghosts("Ax_ghosts", 2, g.nk(), g.nj(), g.ni());
     v.apply_momentum(x, Ax, true);
     v.apply_momentum(y, Ay, true);
     v.enable_ghost_free_apply(false);
     v.apply_momentum(x, Ax_ghosts, true);
     const gf::Box b = g.interior();
-    auto dot = [&](const gf::Array4& p, const gf::Array4& q) {
-      return gf::sum_over("dot", b, KOKKOS_LAMBDA(int k, int j, int i) {
-        return p(0, k, j, i) * q(0, k, j, i) + p(1, k, j, i) * q(1, k, j, i);
-      });
-    };
-    const double xAy = dot(x, Ay), yAx = dot(y, Ax), xAx = dot(x, Ax);
+    const double xAy = velocity_dot(g, x, Ay), yAx = velocity_dot(g, y, Ax), xAx = velocity_dot(g, x, Ax);
     EXPECT_NEAR(xAy, yAx, 1e-12 * (std::abs(xAy) + std::abs(xAx))) << wall;
     EXPECT_GT(xAx, 0.0) << wall;
     // The ghost-free path is the same operator (to the last bit: the same sums in the same order).
@@ -234,15 +224,9 @@ TEST(FlowViscous, StackedPreconditionerIsTheTwoBlockVcycles) {
   f.update_primitives();
   v.set_coefficients(f.primitives(), 1e-4);
   const auto& g = f.state().grid;
-  gf::Array4 r("r", 2, g.nk(), g.nj(), g.ni()), z1("z1", 2, g.nk(), g.nj(), g.ni()),
-      z2("z2", 2, g.nk(), g.nj(), g.ni());
-  {
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<double> U(-1, 1);
-    auto h = Kokkos::create_mirror_view(r);
-    for (size_t n = 0; n < h.size(); ++n) h.data()[n] = U(rng);
-    Kokkos::deep_copy(r, h);
-  }
+  std::mt19937 rng(5);
+  const gf::Array4 r = random_velocity(g, rng, "r");
+  gf::Array4 z1("z1", 2, g.nk(), g.nj(), g.ni()), z2("z2", 2, g.nk(), g.nj(), g.ni());
   v.precondition(r, z1);
   v.enable_stacked_preconditioner(false);
   v.precondition(r, z2);
@@ -250,9 +234,7 @@ TEST(FlowViscous, StackedPreconditionerIsTheTwoBlockVcycles) {
   const double diff = gf::sum_over("diff", b, KOKKOS_LAMBDA(int k, int j, int i) {
     return gf::sqr(z1(0, k, j, i) - z2(0, k, j, i)) + gf::sqr(z1(1, k, j, i) - z2(1, k, j, i));
   });
-  const double norm = gf::sum_over("norm", b, KOKKOS_LAMBDA(int k, int j, int i) {
-    return gf::sqr(z2(0, k, j, i)) + gf::sqr(z2(1, k, j, i));
-  });
+  const double norm = velocity_dot(g, z2, z2);
   ASSERT_GT(norm, 0.0);
   EXPECT_EQ(diff, 0.0) << "relative difference " << std::sqrt(diff / norm);
 }

@@ -10,6 +10,9 @@ namespace {
 constexpr const char* kFormat = "checkpoint_format";
 constexpr double kFormatVersion = 1;
 constexpr const char* kCaseToml = "case_toml";
+const std::string kMemoryPrefix = "memory_";
+
+bool is_memory(const std::string& name) { return name.compare(0, kMemoryPrefix.size(), kMemoryPrefix) == 0; }
 
 // The loop state as named double attributes (integers up to 2^53 are exact in a double).
 std::vector<std::pair<std::string, double>> loop_attributes(const LoopState& l) {
@@ -70,6 +73,12 @@ void write_checkpoint(const std::string& path, const Scene& scene, const LoopSta
     s.fields.push_back(std::move(d));
   }
   s.attributes = loop_attributes(loop);
+  SolverMemory memory = scene.solver_memory();
+  for (io::FieldData& f : memory.fields) {
+    f.name = kMemoryPrefix + f.name;
+    s.fields.push_back(std::move(f));
+  }
+  for (const auto& [name, value] : memory.numbers) s.attributes.emplace_back(kMemoryPrefix + name, value);
   s.text_attributes = {{kCaseToml, case_toml}};
   io::write_snapshot(path, s);
 }
@@ -99,7 +108,16 @@ Checkpoint read_checkpoint(const std::string& path) {
       found = true;
     }
   if (!found) throw IoError(path + " is not a granflow checkpoint: text attribute 'case_toml' missing");
-  c.conserved = std::move(s.fields);
+  for (io::FieldData& f : s.fields) {
+    if (is_memory(f.name)) {
+      f.name.erase(0, kMemoryPrefix.size());
+      c.memory.fields.push_back(std::move(f));
+    } else {
+      c.conserved.push_back(std::move(f));
+    }
+  }
+  for (const auto& [name, value] : s.attributes)
+    if (is_memory(name)) c.memory.numbers.emplace_back(name.substr(kMemoryPrefix.size()), value);
   return c;
 }
 
@@ -124,6 +142,7 @@ void restore_checkpoint(Scene& scene, const Checkpoint& c, const std::string& so
   st.time = c.time;
   st.step = c.step;
   scene.refresh_ghosts();
+  scene.restore_solver_memory(c.memory);
 }
 
 }  // namespace gf

@@ -7,6 +7,7 @@
 //   /<field>        every StateLayout field of U on the interior, under its name ("Phi", "Phi_u")
 //   attributes      time, step, grid as in a snapshot; checkpoint_format; loop_* (LoopState)
 //   text attribute  case_toml: the resolved case (Params::to_toml) the scene is rebuilt from
+//   /memory_<name>, attributes memory_<name>: the scene's SolverMemory (absent: none)
 #include <string>
 #include <vector>
 
@@ -32,6 +33,7 @@ struct Checkpoint {
   LoopState loop;
   std::string case_toml;
   std::vector<io::FieldData> conserved;  // in StateLayout order
+  SolverMemory memory;
 };
 
 // "<dir>/<case_name>_checkpoint.h5"
@@ -45,7 +47,7 @@ void write_checkpoint(const std::string& path, const Scene& scene, const LoopSta
 // Throws gf::IoError if the file is missing, unreadable or not a granflow checkpoint.
 Checkpoint read_checkpoint(const std::string& path);
 
-// Overwrites the scene's U (interior, then refresh_ghosts), time and step. Throws gf::InputError
+// Overwrites the scene's U (interior, then refresh_ghosts), time, step and solver memory. Throws gf::InputError
 // when the scene's grid or fields differ from the checkpoint's (e.g. grid.nx changed by --set).
 void restore_checkpoint(Scene& scene, const Checkpoint& checkpoint, const std::string& source);
 

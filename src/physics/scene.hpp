@@ -24,6 +24,14 @@ struct ErrorNorms {
   double l1 = 0, l2 = 0, linf = 0;
 };
 
+// What a scene's solvers carry from one step to the next besides U (the history behind their
+// initial guesses). Checkpoints store it, so that a restart continues bitwise: fields over the
+// interior as in output_fields(), counts as named numbers.
+struct SolverMemory {
+  std::vector<io::FieldData> fields;
+  std::vector<std::pair<std::string, double>> numbers;
+};
+
 class Scene {
  public:
   virtual ~Scene() = default;
@@ -47,7 +55,13 @@ class Scene {
   // to the last good state): refill the ghosts and anything else derived from U, so that the next
   // advance() is bitwise the one the original run made. Scenes that cannot do this yet keep the
   // default, which refuses (gf::InputError: a restart of such a scene is bad input).
+  // Scenes with solver memory forget it here: after a rollback it belongs to discarded steps.
   virtual void refresh_ghosts();
+
+  virtual SolverMemory solver_memory() const { return {}; }
+  // The memory of a checkpoint (empty: continue without history, as after a rollback). Throws
+  // gf::InputError when it does not fit the scene.
+  virtual void restore_solver_memory(const SolverMemory&) {}
 
   const State& state() const { return state_; }
   State& state() { return state_; }

@@ -23,7 +23,10 @@ void declare_flow(config::Schema& s) {
   s.real("flow.T_floor", 1e-12, "floor of T in the yield transport coefficients (caps eta ~ eta0 p_y / sqrt(T_floor)) [m^2/s^2]").positive();
   s.real("flow.Phi_vacuum", 1e-10, "below this Phi a cell is vacuum: u = T = 0, HLL replaces HLLC").positive().below(1e-3);
   s.real("flow.Phi_mass_floor", 1e-6, "floor of Phi in the implicit solves' mass term").positive().below(0.1);
-  s.real("flow.solver_rtol", 1e-8, "relative residual of the implicit solves (CG)").positive().below(1.0);
+  s.real("flow.solver_rtol", 1e-9, "relative residual of the implicit solves (CG)").positive().below(1.0);
+  s.choice("flow.solver_guess", "extrapolated", {"extrapolated", "explicit"},
+           "start of the implicit solves: the explicit state plus the last two steps' implicit rates "
+           "extrapolated, or the explicit state");
   s.integer("flow.solver_max_iterations", 1000, "CG iteration limit of the implicit solves").min(1);
   s.choice("boundary.x", "periodic", {"periodic", "wall"}, "x boundaries");
   s.choice("boundary.y", "wall", {"periodic", "wall"}, "y boundaries");
@@ -73,6 +76,7 @@ FlowSetup flow_setup_from(const config::Params& p) {
   f.Phi_mass_floor = p.real("flow.Phi_mass_floor");
   f.solver_rtol = p.real("flow.solver_rtol");
   f.solver_max_iterations = p.integer("flow.solver_max_iterations");
+  f.extrapolate_guess = p.str("flow.solver_guess") == "extrapolated";
   f.cfl = p.real("time.cfl");
   const BoundaryKind bx = parse_boundary_kind(p.str("boundary.x")), by = parse_boundary_kind(p.str("boundary.y"));
   f.bc.lo[0] = f.bc.hi[0] = bx;

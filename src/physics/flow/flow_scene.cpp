@@ -61,6 +61,72 @@ void FlowScene<kSeg>::set_primitives(const Array4& Win) {
 }
 
 template <bool kSeg>
+void FlowScene<kSeg>::refresh_ghosts() {
+  fill(state_.U);
+  if (viscous_) {
+    viscous_->velocity_rates().forget();
+    viscous_->temperature_rates().forget();
+  }
+}
+
+namespace {
+
+// A RateExtrapolation's two rates as memory fields "<name>_rate_last", "<name>_rate_before" and its
+// count "<name>_rates_known".
+void save_rates(const Grid& g, const std::string& name, const RateExtrapolation& r, SolverMemory& m) {
+  const int nc = r.last_rate().extent_int(0);
+  for (const auto& [suffix, rate] : {std::pair<const char*, Array4>{"_rate_last", r.last_rate()},
+                                     std::pair<const char*, Array4>{"_rate_before", r.rate_before()}}) {
+    io::FieldData f{name + suffix, nc, {}};
+    for (int c = 0; c < nc; ++c) {
+      const std::vector<double> v = interior_to_host(g, rate, c);
+      f.data.insert(f.data.end(), v.begin(), v.end());
+    }
+    m.fields.push_back(std::move(f));
+  }
+  m.numbers.emplace_back(name + "_rates_known", double(r.known()));
+}
+
+void load_rates(const Grid& g, const std::string& name, const SolverMemory& m, RateExtrapolation& r) {
+  const int nc = r.last_rate().extent_int(0);
+  const size_t cells = size_t(g.cells());
+  double known = -1;
+  for (const auto& [n, v] : m.numbers)
+    if (n == name + "_rates_known") known = v;
+  if (known < 0) throw InputError("solver memory: '" + name + "_rates_known' missing");
+  for (const auto& [suffix, rate] : {std::pair<const char*, Array4>{"_rate_last", r.last_rate()},
+                                     std::pair<const char*, Array4>{"_rate_before", r.rate_before()}}) {
+    const io::FieldData* f = nullptr;
+    for (const io::FieldData& x : m.fields)
+      if (x.name == name + suffix) f = &x;
+    if (!f || f->ncomp != nc || f->data.size() != nc * cells)
+      throw InputError("solver memory: field '" + name + suffix + "' missing or of the wrong size");
+    for (int c = 0; c < nc; ++c)
+      host_to_interior(g, std::vector<double>(f->data.begin() + c * cells, f->data.begin() + (c + 1) * cells), rate, c);
+  }
+  r.set_known(int(known));
+}
+
+}  // namespace
+
+template <bool kSeg>
+SolverMemory FlowScene<kSeg>::solver_memory() const {
+  SolverMemory m;
+  if (viscous_ && setup_.extrapolate_guess) {
+    save_rates(state_.grid, "viscous", viscous_->velocity_rates(), m);
+    save_rates(state_.grid, "conduction", viscous_->temperature_rates(), m);
+  }
+  return m;
+}
+
+template <bool kSeg>
+void FlowScene<kSeg>::restore_solver_memory(const SolverMemory& m) {
+  if (!viscous_ || !setup_.extrapolate_guess || (m.fields.empty() && m.numbers.empty())) return;
+  load_rates(state_.grid, "viscous", m, viscous_->velocity_rates());
+  load_rates(state_.grid, "conduction", m, viscous_->temperature_rates());
+}
+
+template <bool kSeg>
 void FlowScene<kSeg>::fill(const Array4& U) const {
   fill_ghosts(state_.grid, setup_.bc, parity_, U);
 }

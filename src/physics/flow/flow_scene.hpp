@@ -44,7 +44,10 @@ class FlowScene final : public Scene {
   std::optional<ErrorNorms> error_vs_exact() const override;
   // Phi in [0, Phimax(c)), T >= 0 and 0 <= phi <= Phi, to round-off; names the first bad cell.
   std::optional<std::string> check_state() const override;
-  void refresh_ghosts() override { fill(state_.U); }
+  void refresh_ghosts() override;
+  // The implicit rates of the last two steps behind the viscous solves' initial guesses.
+  SolverMemory solver_memory() const override;
+  void restore_solver_memory(const SolverMemory& memory) override;
 
   // A case with an exact solution installs how to measure the error of this scene against it.
   void set_exact_error(std::function<ErrorNorms(const FlowScene&)> f) { exact_error_ = std::move(f); }

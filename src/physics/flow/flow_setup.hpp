@@ -28,8 +28,11 @@ struct FlowSetup {
   bool local_sources = true;  // viscous heating and collisional dissipation of T
   Real Phi_vacuum = 1e-10;    // below: velocity and T are taken as 0, HLL replaces HLLC
   Real Phi_mass_floor = 1e-6; // floor of Phi in the implicit solves' mass term
-  Real solver_rtol = 1e-8;  // far below 1e-7 is under the rounding of b - Ax at 1e8 contrasts
-  int solver_max_iterations = 400;
+  Real solver_rtol = 1e-9;
+  int solver_max_iterations = 1000;
+  // Start the implicit solves from the explicit state plus the implicit rates of the last two steps
+  // extrapolated (else from the explicit state alone).
+  bool extrapolate_guess = true;
   // Embedded drum wall (a circle; the material is inside) rotating at omega [rad/s, > 0 counter-
   // clockwise] about its centre: no-slip wall velocity omega x r. Plane boundaries then lie outside.
   bool drum = false;

@@ -186,6 +186,10 @@ FlowViscousSolver::FlowViscousSolver(const FlowSetup& setup, const EBGeometry& e
   ws_T_.reserve(1, g.nk(), g.nj(), g.ni());
   zero_ = Array4("visc_zero", 2, g.nk(), g.nj(), g.ni());
   affine0_ = Array4("visc_affine0", 2, g.nk(), g.nj(), g.ni());
+  if (setup.extrapolate_guess) {
+    vel_rates_ = RateExtrapolation("visc", 2, g.nk(), g.nj(), g.ni());
+    T_rates_ = RateExtrapolation("cond", 1, g.nk(), g.nj(), g.ni());
+  }
 }
 
 void FlowViscousSolver::fill_bc(const Array4& V, int c0, bool homogeneous) const {
@@ -497,19 +501,34 @@ FlowStepStats FlowViscousSolver::solve(const Array4& U, const Array4& W, Real dt
     vctl.atol = 1e-15 * mass_norm;
     // A near-rigid bed warm-started from u* (gravity's g dt everywhere) has ||b - A u*|| far above
     // ||b||: a 256x128 dam break's first step started at 6e3 ||b|| and stagnated at 5e-7 ||b||
-    // after 400 iterations, 1e-10 below its start. Reducing the initial residual by rtol suffices.
-    vctl.rtol_of_initial_residual = true;
+    // after 400 iterations, 1e-10 below its start. Reducing the residual of the start u* by rtol
+    // suffices; an extrapolated start is held to the same target, so it only saves iterations.
+    if (setup_.extrapolate_guess && vel_rates_.known() > 0) {
+      apply_momentum(x, ws_vel_.q, true);
+      subtract(box, b, ws_vel_.q, ws_vel_.r);
+      vctl.atol = std::fmax(vctl.atol, ctl.rtol * std::sqrt(dot(box, ws_vel_.r, ws_vel_.r)));
+      vel_rates_.add_guess(box, x, dt);
+    } else {
+      vctl.rtol_of_initial_residual = true;
+    }
     const SolveStats s = pcg(box, op, prec, b, x, ws_vel_, vctl);
     require_converged("viscous", s);
     st.viscous_iterations = s.iterations;
     st.viscous_residual = s.rel_residual;
-    const Real vac = setup_.Phi_vacuum;
+    const Real vac = setup_.Phi_vacuum, idt = 1 / dt;
+    const bool record = setup_.extrapolate_guess;
+    const Array4 rate = vel_rates_.next_rate();
     par_for("visc_update", box, KOKKOS_LAMBDA(const int k, const int j, const int i) {
       const Real Phi = U(kPhi, k, j, i);
       const bool filled = Phi > vac;
+      if (record) {
+        rate(0, k, j, i) = (x(0, k, j, i) - W(wUx, k, j, i)) * idt;
+        rate(1, k, j, i) = (x(1, k, j, i) - W(wUy, k, j, i)) * idt;
+      }
       U(kMx, k, j, i) = filled ? Phi * x(0, k, j, i) : Real(0);
       U(kMy, k, j, i) = filled ? Phi * x(1, k, j, i) : Real(0);
     });
+    if (record) vel_rates_.commit();
   }
   // Conduction.
   {
@@ -519,6 +538,7 @@ FlowStepStats FlowViscousSolver::solve(const Array4& U, const Array4& W, Real dt
       x(0, k, j, i) = W(wT, k, j, i);
       b(0, k, j, i) = m(k, j, i) * W(wT, k, j, i);
     });
+    if (setup_.extrapolate_guess) T_rates_.add_guess(box, x, dt);
     const CellOperator& cop = cond_op_;
     auto op = [&](const Array4& in, const Array4& out) {
       cop.apply(Kokkos::subview(in, 0, Kokkos::ALL, Kokkos::ALL, Kokkos::ALL),
@@ -539,11 +559,15 @@ FlowStepStats FlowViscousSolver::solve(const Array4& U, const Array4& W, Real dt
     require_converged("conduction", s);
     st.conduction_iterations = s.iterations;
     st.conduction_residual = s.rel_residual;
-    const Real vac = setup_.Phi_vacuum;
+    const Real vac = setup_.Phi_vacuum, idt = 1 / dt;
+    const bool record = setup_.extrapolate_guess;
+    const Array4 rate = T_rates_.next_rate();
     par_for("cond_update", box, KOKKOS_LAMBDA(const int k, const int j, const int i) {
       const Real Phi = U(kPhi, k, j, i);
+      if (record) rate(0, k, j, i) = (x(0, k, j, i) - W(wT, k, j, i)) * idt;
       U(kPT, k, j, i) = Phi > vac ? Phi * max2(x(0, k, j, i), Real(0)) : Real(0);
     });
+    if (record) T_rates_.commit();
   }
   return st;
 }

@@ -10,7 +10,8 @@
 // operator is assembled matrix-free as the gradient of E, ghosts folded back by the adjoint of the
 // ghost fill, so it is symmetric positive definite by construction; rigid rotation costs nothing
 // in the symmetric form (no stress, no heating). PCG with one scalar multigrid V-cycle per
-// component (a Laplacian-like approximation of the blocks) as preconditioner, warm-started from u*.
+// component (a Laplacian-like approximation of the blocks) as preconditioner, started from u* plus
+// the viscous rate of the last two steps extrapolated (setup.extrapolate_guess), else from u*.
 // Conduction: (Phi V/dt) T - 3/2 div(lambda grad T) = (Phi V/dt) T*, adiabatic walls.
 #include <memory>
 
@@ -19,6 +20,7 @@
 #include "solvers/cell_operator.hpp"
 #include "solvers/multigrid.hpp"
 #include "solvers/pcg.hpp"
+#include "solvers/rate_extrapolation.hpp"
 
 namespace gf {
 
@@ -47,6 +49,11 @@ class FlowViscousSolver {
   // z = B r: the block preconditioner of the momentum solve (coefficients from set_coefficients).
   // Without periodic x both blocks share one V-cycle side by side; tests turn that off to compare.
   void precondition(const Array4& r, const Array4& z) const;
+  // The implicit rates of the last steps behind the initial guesses (checkpoints save them).
+  RateExtrapolation& velocity_rates() { return vel_rates_; }
+  RateExtrapolation& temperature_rates() { return T_rates_; }
+  const RateExtrapolation& velocity_rates() const { return vel_rates_; }
+  const RateExtrapolation& temperature_rates() const { return T_rates_; }
   void enable_stacked_preconditioner(bool on) {
     stacked_enabled_ = on;
     prec_ready_ = false;
@@ -79,6 +86,7 @@ class FlowViscousSolver {
   Array3 stacked_r_, stacked_z_;
   PcgWorkspace ws_vel_, ws_T_;
   Array4 zero_, affine0_;  // wall values of the momentum operator (A applied to 0)
+  RateExtrapolation vel_rates_, T_rates_;  // empty without setup.extrapolate_guess
 };
 
 }  // namespace gf

@@ -33,8 +33,6 @@ std::vector<BadCase> bad_cases() {
        {"case.toml:5:", "advection.Phi_amp", "[0, 1)"}},
       {"contradictory: phi above Phi", kHead + "[advection]\nphi_mean = 0.45\n", {},
        {"advection.phi_amp", "phi must stay within [0, Phi]"}},
-      {"contradictory: checkpoints without output", kHead + "[output]\nenabled = false\ncheckpoint_interval = 0.1\n",
-       {}, {"case.toml:5:", "output.checkpoint_interval", "output.enabled"}},
       {"wrong list length", kHead + "[advection]\nvelocity = [1.0]\n", {}, {"case.toml:4:", "advection.velocity"}},
       {"table defined twice", kHead + "[grid]\nnx = 32\n[grid]\nny = 8\n", {}, {"case.toml:5:", "grid"}},
       {"unknown scene", "[case]\nscene = \"drum\"\n", {}, {"case.scene", "unknown scene 'drum'"}},

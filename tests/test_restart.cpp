@@ -185,3 +185,14 @@ TEST_F(RestartTest, FinishedRunContinuesToALaterEndTimeWithoutAZeroStep) {
   EXPECT_TRUE(fs::exists(out / "adv_0008.h5"));
   EXPECT_FALSE(fs::exists(out / "adv_0009.h5"));
 }
+
+// Output off writes nothing at all: a case's periodic checkpoints go with it (the shipped tumbler
+// checkpoints every 5 s; tests and benchmarks run it with output.enabled=false).
+TEST_F(RestartTest, OutputOffWritesNoCheckpointEvenWithAnInterval) {
+  const std::string c = write_case("adv.toml", small_advection_case());
+  const fs::path out = dir_ / "off";
+  const RunResult r = run_granflow({"run", c, "--out", out.string(), "--set", "output.checkpoint_interval=0.1",
+                                    "--set", "output.enabled=false"}, dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(!fs::exists(out) || fs::is_empty(out)) << "files written with output off";
+}

@@ -49,7 +49,7 @@ void declare_common(config::Schema& s, const std::string& scene) {
   s.real("output.checkpoint_interval", 0.0,
          "simulated time between checkpoints <name>_checkpoint.h5 [s] (0: only at the end); "
          "granflow run --restart continues from one").min(0.0);
-  s.boolean("output.enabled", true, "write snapshots, XDMF and history");
+  s.boolean("output.enabled", true, "write snapshots, XDMF, history and checkpoints (false: nothing at all)");
   s.integer("verify.levels", 3, "default number of resolutions for granflow verify").min(2).max(8);
 }
 
@@ -75,10 +75,10 @@ RunControl run_control_from(const config::Params& p, const std::string& out_over
   c.max_steps = p.integer("time.max_steps");
   c.step_retries = p.integer("time.step_retries");
   c.output_interval = p.real("output.interval");
-  c.checkpoint_interval = p.real("output.checkpoint_interval");
   c.write_output = p.boolean("output.enabled");
-  if (!c.write_output && c.checkpoint_interval > 0)
-    p.fail("output.checkpoint_interval", "checkpoints need output.enabled = true");
+  // Output off writes nothing, so a case's periodic checkpoints go with it (tests and benchmarks
+  // switch output off on the shipped cases).
+  c.checkpoint_interval = c.write_output ? p.real("output.checkpoint_interval") : 0.0;
   c.case_toml = p.to_toml();
   return c;
 }

@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "core/errors.hpp"
 #include "core/phase_timer.hpp"
@@ -147,10 +149,19 @@ int main(int argc, char** argv) {
 
   // Unset OMP_PROC_BIND means no binding anyway; saying so keeps Kokkos' advice off stderr.
   setenv("OMP_PROC_BIND", "false", 0);
-  // Kokkos takes its own --kokkos-* flags; CLI11 sees the rest.
-  Kokkos::ScopeGuard kokkos(argc, argv);
+  // Kokkos takes its own --kokkos-* flags, CLI11 the rest; --help is granflow's (Kokkos would print
+  // its own two pages of options for it: `--kokkos-help` shows those).
+  std::vector<char*> kokkos_argv, cli_argv;
+  for (int n = 0; n < argc; ++n) {
+    const std::string a = argv[n];
+    if (a != "--help" && a != "-h") kokkos_argv.push_back(argv[n]);
+    if (n == 0 || a.rfind("--kokkos-", 0) != 0) cli_argv.push_back(argv[n]);
+  }
+  int kokkos_argc = int(kokkos_argv.size());
+  kokkos_argv.push_back(nullptr);
+  Kokkos::ScopeGuard kokkos(kokkos_argc, kokkos_argv.data());
   try {
-    app.parse(argc, argv);
+    app.parse(int(cli_argv.size()), cli_argv.data());
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? gf::kExitOk : gf::kExitBadInput;

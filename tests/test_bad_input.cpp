@@ -78,6 +78,19 @@ TEST_F(BadInputTest, CommandLineMistakesExitWithCode2) {
   }
 }
 
+// --help is granflow's (Kokkos' own two pages of options stay behind --kokkos-help), and a Kokkos
+// flag still reaches Kokkos without CLI11 calling it unknown.
+TEST_F(BadInputTest, HelpIsGranflowsAndKokkosFlagsStillWork) {
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"--help"}, {"run", "--help"}}) {
+    const RunResult r = run_granflow(args, dir_);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("granflow"), std::string::npos) << r.out;
+    EXPECT_EQ((r.out + r.err).find("kokkos-threads"), std::string::npos) << "Kokkos' help printed";
+  }
+  const RunResult r = run_granflow({"--kokkos-disable-warnings", "info"}, dir_);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+}
+
 TEST_F(BadInputTest, OutputPathThatIsNotAFolderExitsWithCode1) {
   const fs::path file = dir_ / "plain_file";
   std::ofstream(file) << "x";

@@ -59,6 +59,15 @@ struct FlowFaceFlux {
 
   // with_correction = false: the Riemann flux alone (cut cells take gravity as an explicit source).
   KOKKOS_INLINE_FUNCTION FluxVec<NV> flux(int d, int k, int j, int i, bool for_right, bool with_correction) const {
+    Real corr_left, corr_right;
+    FluxVec<NV> out = riemann_flux(d, k, j, i, corr_left, corr_right);
+    if (with_correction) out.v[kMx + d] += for_right ? corr_right : corr_left;
+    return out;
+  }
+
+  // The Riemann flux through the low face of (k, j, i) in direction d, and the hydrostatic
+  // corrections of its normal momentum as the cells on its left and right see them.
+  KOKKOS_INLINE_FUNCTION FluxVec<NV> riemann_flux(int d, int k, int j, int i, Real& corr_left, Real& corr_right) const {
     const Real h = d == 0 ? grid.dx : grid.dy;
     const Real gd = g[d];
     int km = k, jm = j, im = i, kmm = k, jmm = j, imm = i, kp = k, jp = j, ip = i;
@@ -79,8 +88,10 @@ struct FlowFaceFlux {
     else if (face == n && wall_hi[d]) f = wall_flux(sl.face, Phi_vacuum, true);
     else f = hllc_flux(sl.face, sr.face, Phi_vacuum);
     FluxVec<NV> out;
+    corr_left = sl.correction;
+    corr_right = sr.correction;
     out.v[kPhi] = f.mass;
-    out.v[kMx + d] = f.mom_n + (with_correction ? (for_right ? sr.correction : sl.correction) : Real(0));
+    out.v[kMx + d] = f.mom_n;
     out.v[kMx + (1 - d)] = f.mom_t;
     out.v[kPT] = f.heat;
     if constexpr (kSeg) {

@@ -30,6 +30,7 @@ FlowScene<kSeg>::FlowScene(const FlowSetup& setup) : setup_(setup) {
   if (setup.drum) {
     eb_ = build_circle_geometry(g, setup.drum_wall);
     srd_ = std::make_unique<StateRedistribution>(g, eb_);
+    for (int d = 0; d < 2; ++d) face_flux_[d] = Array4(d == 0 ? "flow_eb_flux_x" : "flow_eb_flux_y", NV + 2, g.nk(), g.nj(), g.ni());
   }
   if (setup.viscous) viscous_ = std::make_unique<FlowViscousSolver>(setup, eb_);
 }
@@ -221,7 +222,10 @@ void FlowScene<kSeg>::rhs(const Array4& U, const Array4& dUdt) const {
 
 // Cut-cell update: fluxes through the open part of each face, the wall pressure on the wall segment,
 // and in cut cells gravity as an explicit source (the hydrostatic correction assumes full faces).
-// Small cells are then stabilised by state redistribution after each stage.
+// Small cells are then stabilised by state redistribution after each stage. Each open face's flux
+// is computed once into face_flux_[d] (the Riemann flux, then the hydrostatic corrections of its
+// normal momentum for the cells on its left and right): 1.8x cheaper than evaluating it from both
+// sides (perf/README.md), and the same numbers.
 template <bool kSeg>
 void FlowScene<kSeg>::rhs_embedded(const Array4& dUdt) const {
   const FlowFaceFlux<kSeg> ff = face_flux();
@@ -229,7 +233,24 @@ void FlowScene<kSeg>::rhs_embedded(const Array4& dUdt) const {
   const Grid g = state_.grid;
   const Array4 W = W_;
   const Real gx = setup_.gravity[0], gy = setup_.gravity[1];
-  par_for("flow_eb_flux_divergence", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+  const Box cells = g.interior();
+  for (int d = 0; d < 2; ++d) {
+    const Array4 F = face_flux_[d];
+    const Array3 ap = d == 0 ? eb.ax : eb.ay;
+    Box faces = cells;
+    (d == 0 ? faces.iu : faces.ju) += 1;
+    par_for(d == 0 ? "flow_eb_face_flux_x" : "flow_eb_face_flux_y", faces,
+            KOKKOS_LAMBDA(const int k, const int j, const int i) {
+      if (!(ap(k, j, i) > 0)) return;
+      Real cl, cr;
+      const FluxVec<NV> f = ff.riemann_flux(d, k, j, i, cl, cr);
+      for (int v = 0; v < NV; ++v) F(v, k, j, i) = f.v[v];
+      F(NV, k, j, i) = cl;
+      F(NV + 1, k, j, i) = cr;
+    });
+  }
+  const Array4 Fx = face_flux_[0], Fy = face_flux_[1];
+  par_for("flow_eb_flux_divergence", cells, KOKKOS_LAMBDA(const int k, const int j, const int i) {
     const Real kap = eb.kappa(k, j, i);
     if (kap <= 0) {
       for (int v = 0; v < NV; ++v) dUdt(v, k, j, i) = 0;
@@ -240,14 +261,20 @@ void FlowScene<kSeg>::rhs_embedded(const Array4& dUdt) const {
     Real acc[NV];
     for (int v = 0; v < NV; ++v) acc[v] = 0;
     for (int d = 0; d < 2; ++d) {
+      const Array4& F = d == 0 ? Fx : Fy;
       const Real len = d == 0 ? g.dy : g.dx;  // face length
-      if (aps[d][0] > 0) {
-        const FluxVec<NV> f = ff.flux(d, k, j, i, true, !cut);
-        for (int v = 0; v < NV; ++v) acc[v] += aps[d][0] * len * f.v[v];
+      const int jh = d == 0 ? j : j + 1, ih = d == 0 ? i + 1 : i;
+      if (aps[d][0] > 0) {  // low face: this cell is on its right
+        for (int v = 0; v < NV; ++v) {
+          const Real f = F(v, k, j, i) + (!cut && v == kMx + d ? F(NV + 1, k, j, i) : Real(0));
+          acc[v] += aps[d][0] * len * f;
+        }
       }
-      if (aps[d][1] > 0) {
-        const FluxVec<NV> f = d == 0 ? ff.flux(0, k, j, i + 1, false, !cut) : ff.flux(1, k, j + 1, i, false, !cut);
-        for (int v = 0; v < NV; ++v) acc[v] -= aps[d][1] * len * f.v[v];
+      if (aps[d][1] > 0) {  // high face: this cell is on its left
+        for (int v = 0; v < NV; ++v) {
+          const Real f = F(v, k, jh, ih) + (!cut && v == kMx + d ? F(NV, k, jh, ih) : Real(0));
+          acc[v] -= aps[d][1] * len * f;
+        }
       }
     }
     const Real vol = kap * g.dx * g.dy;

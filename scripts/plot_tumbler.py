@@ -47,6 +47,18 @@ def drum_radius(out):
     return R
 
 
+def segregation_strength(out):
+    """S0 as the run had it (run.toml, [segregation]), else MODEL.md's 1.5 s^2/m."""
+    S0 = 1.5
+    run_toml = os.path.join(out, "run.toml")
+    if os.path.exists(run_toml):
+        import re
+        m = re.search(r"^\[segregation\][^\[]*?^\s*S0\s*=\s*([0-9.eE+-]+)", open(run_toml).read(), re.M | re.S)
+        if m:
+            S0 = float(m.group(1))
+    return S0
+
+
 def bed_mask(d):
     """Cells of the bed: inside the drum and denser than 0.3 (the dilute cloud above is not bed)."""
     return (d["volume_fraction"] > 0) & (d["Phi"] > 0.3)
@@ -92,6 +104,27 @@ def flowing_layer(d, R):
             break
     dy = d["y"][1] - d["y"][0]
     return n * dy, n
+
+
+def flowing_depth(d, T_edge=1e-6):
+    """The flowing layer's depth on the vertical through the drum centre, interpolated between cell
+    centres so that grids compare (the cell count above is quantised by the cell): from the free
+    surface (Phi crossing 0.3) down to where T crosses T_edge (log T linear between centres)."""
+    i = int(np.argmin(np.abs(d["x"])))
+    y, Phi, T = d["y"], d["Phi"][:, i], d["T"][:, i]
+    inside = d["volume_fraction"][:, i] > 0
+    top = [j for j in range(len(y) - 1) if inside[j] and Phi[j] >= 0.3 > Phi[j + 1]]
+    if not top:
+        return float("nan")
+    j = top[-1]
+    y_surface = y[j] + (Phi[j] - 0.3) / (Phi[j] - Phi[j + 1]) * (y[j + 1] - y[j])
+    while j > 0 and inside[j - 1] and T[j] > T_edge:
+        j -= 1
+    if T[j] > T_edge or T[j + 1] <= T_edge or T[j] <= 0:
+        return float("nan")
+    a, b = math.log(T[j]), math.log(T[j + 1])
+    y_edge = y[j] + (math.log(T_edge) - a) / (b - a) * (y[j + 1] - y[j])
+    return y_surface - y_edge
 
 
 def main():
@@ -152,6 +185,21 @@ def main():
         print(f"free-surface angle:               {math.degrees(math.atan(abs(slope))):.1f} deg")
     thick, ncells = flowing_layer(d, R)
     print(f"flowing layer at the centre:      {1000 * thick:.1f} mm ({ncells} cells, T > 1e-6), R = {1000 * R:.0f} mm")
+    print(f"flowing layer, interpolated:      {1000 * flowing_depth(d):.1f} mm (surface Phi = 0.3 to T = 1e-6)")
+    # The vertical through the centre: how T decays below the layer, and the segregation speed
+    # S0 sqrt(T) g it leaves in the slowly turning bed (what decides whether the core stays mixed).
+    S0 = segregation_strength(out)
+    ic = int(np.argmin(np.abs(d["x"])))
+    with open(os.path.join(out, "centre_column.csv"), "w", newline="") as f:
+        wr = csv.writer(f)
+        wr.writerow(["y", "Phi", "c", "T", "segregation_speed"])
+        for j in range(len(d["y"])):
+            if inside[j, ic]:
+                T = max(float(d["T"][j, ic]), 0.0)
+                wr.writerow([d["y"][j], d["Phi"][j, ic], d["c"][j, ic], T, S0 * math.sqrt(T) * 9.81])
+    jc = int(np.argmin(np.abs(d["y"])))
+    print(f"T at the drum centre:             {d['T'][jc, ic]:.1e} m^2/s^2 (segregation speed "
+          f"{S0 * math.sqrt(max(float(d['T'][jc, ic]), 0.0)) * 9.81:.1e} m/s; centre_column.csv)")
     # Segregation index over the run, from every snapshot (also for runs that predate the column).
     with open(os.path.join(out, "segregation_index.csv"), "w", newline="") as f:
         wr = csv.writer(f)

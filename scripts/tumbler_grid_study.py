@@ -56,11 +56,14 @@ def main():
 
         ring = max(c for (rr, c, _, k) in pt.radial_profile(d, R, 20) if 0.4 < rr < 0.8 and k > 0)
         thick, cells = pt.flowing_layer(d, R)
-        rows.append((o, n, d["time"], mean_c(0, 0.3), ring, mean_c(0.9, 1.0), pt.segregation_index(d), thick, cells))
+        ic, jc = int(np.argmin(np.abs(d["x"]))), int(np.argmin(np.abs(d["y"])))
+        rows.append((o, n, d["time"], mean_c(0, 0.3), ring, mean_c(0.9, 1.0), pt.segregation_index(d), thick, cells,
+                     pt.flowing_depth(d), float(d["T"][jc, ic])))
     print(f"grid study at t = {t:.2f} s ({a.bins} rings)")
-    print("grid    t [s]   core c  ring max c  wall c  seg. index  flowing layer")
-    for (o, n, tt, core, ring, wall, si, thick, cells) in rows:
-        print(f"{n:4d}^2  {tt:6.2f}  {core:6.3f}  {ring:10.3f}  {wall:6.3f}  {si:10.3f}  {1000 * thick:5.1f} mm ({cells} cells)")
+    print("grid    t [s]   core c  ring max c  wall c  seg. index  flowing layer          interpolated  T centre")
+    for (o, n, tt, core, ring, wall, si, thick, cells, depth, Tc) in rows:
+        print(f"{n:4d}^2  {tt:6.2f}  {core:6.3f}  {ring:10.3f}  {wall:6.3f}  {si:10.3f}  {1000 * thick:5.1f} mm ({cells} cells)"
+              f"  {1000 * depth:8.1f} mm  {Tc:.1e}")
     for (n0, _, p0), (n1, _, p1) in zip(profiles[:-1], profiles[1:]):
         diffs = [abs(b[1] - a_[1]) for a_, b in zip(p0, p1) if a_[3] > 0 and b[3] > 0]
         print(f"|c({n1}^2) - c({n0}^2)| over {len(diffs)} rings: mean {np.mean(diffs):.4f}, max {np.max(diffs):.4f}")

@@ -4,8 +4,8 @@
 # pass another case file and granflow options after it).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-# One thread by default: the default 24x24 tumbler steps faster on 1 than on 2 (7.3 vs 10.0 ms,
-# perf/README.md); OMP_NUM_THREADS=2 pays from 32x32 on.
+# One thread by default: the 24x24 and 32x32 tumbler step faster on 1 than on 2 (4.4 vs 5.8 ms at
+# 24x24, perf/README.md); OMP_NUM_THREADS=2 pays from about 48x48 on.
 export OMP_NUM_THREADS="${OMP_NUM_THREADS:-1}" OMP_PROC_BIND="${OMP_PROC_BIND:-spread}" OMP_PLACES="${OMP_PLACES:-threads}"
 bash "$here/scripts/build.sh"
 case_file="${1:-$here/cases/tumbler.toml}"

@@ -157,12 +157,14 @@ TEST_F(SolverGuessTest, ExtrapolatedStartIsCheaperAndCloserToTheReference) {
 
 // A checkpoint holds the rates behind the next guesses: the restarted run is bitwise the unbroken
 // one. Without them (restored with the memory dropped) it is not, though it agrees to the tolerance.
-TEST_F(SolverGuessTest, RestartedFlowRunIsBitwiseTheUnbrokenOne) {
-  const std::vector<std::string>& grid = kGrid;
-  const gf::Checkpoint& start = *start_;
+// After 200 steps from rest (the first, hardest solves past; a flowing drum is not needed and
+// costs its spin-up).
+class SolverMemoryTest : public gf::test::TempDirTest {};
+
+TEST_F(SolverMemoryTest, RestartedFlowRunIsBitwiseTheUnbrokenOne) {
+  const std::vector<std::string> grid = {"grid.nx=16", "grid.ny=16"};
   auto unbroken = build_tumbler(grid);
-  gf::restore_checkpoint(*unbroken, start, "test");
-  for (int n = 0; n < 10; ++n) unbroken->advance(unbroken->stable_dt());
+  for (int n = 0; n < 200; ++n) unbroken->advance(unbroken->stable_dt());
   const std::string mid = (dir_ / "mid.h5").string();
   gf::write_checkpoint(mid, *unbroken, gf::LoopState{}, "");
   std::vector<Real> dts;

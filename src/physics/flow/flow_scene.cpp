@@ -1,5 +1,8 @@
 #include "physics/flow/flow_scene.hpp"
 
+#include <array>
+#include <utility>
+
 #include "core/errors.hpp"
 #include "io/text_format.hpp"
 #include "physics/state_check.hpp"
@@ -74,10 +77,13 @@ namespace {
 
 // A RateExtrapolation's two rates as memory fields "<name>_rate_last", "<name>_rate_before" and its
 // count "<name>_rates_known".
+std::array<std::pair<const char*, Array4>, 2> rate_fields(const RateExtrapolation& r) {
+  return {{{"_rate_last", r.last_rate()}, {"_rate_before", r.rate_before()}}};
+}
+
 void save_rates(const Grid& g, const std::string& name, const RateExtrapolation& r, SolverMemory& m) {
   const int nc = r.last_rate().extent_int(0);
-  for (const auto& [suffix, rate] : {std::pair<const char*, Array4>{"_rate_last", r.last_rate()},
-                                     std::pair<const char*, Array4>{"_rate_before", r.rate_before()}}) {
+  for (const auto& [suffix, rate] : rate_fields(r)) {
     io::FieldData f{name + suffix, nc, {}};
     for (int c = 0; c < nc; ++c) {
       const std::vector<double> v = interior_to_host(g, rate, c);
@@ -95,8 +101,7 @@ void load_rates(const Grid& g, const std::string& name, const SolverMemory& m, R
   for (const auto& [n, v] : m.numbers)
     if (n == name + "_rates_known") known = v;
   if (known < 0) throw InputError("solver memory: '" + name + "_rates_known' missing");
-  for (const auto& [suffix, rate] : {std::pair<const char*, Array4>{"_rate_last", r.last_rate()},
-                                     std::pair<const char*, Array4>{"_rate_before", r.rate_before()}}) {
+  for (const auto& [suffix, rate] : rate_fields(r)) {
     const io::FieldData* f = nullptr;
     for (const io::FieldData& x : m.fields)
       if (x.name == name + suffix) f = &x;

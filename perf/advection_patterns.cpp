@@ -32,13 +32,13 @@ using ScratchRows =
 // Rows above 48 KB per team go to level-1 scratch (GPU shared memory is ~48 KB).
 int scratch_level(size_t bytes) { return bytes > 48 * 1024 ? 1 : 0; }
 
-// The 2D body of flux_divergence, operation for operation: x faces, then y faces added.
+// The 2D body of flux_divergence's cell loop, operation for operation: x faces, then y faces added.
 KOKKOS_INLINE_FUNCTION void cell_dudt(const AdvectionFaceFlux& f, int k, int j, int i, Real ihx, Real ihy,
                                       Real acc[2]) {
-  FluxVec<2> lo = f(0, k, j, i, true), hi = f(0, k, j, i + 1, false);
+  FluxVec<2> lo = f(0, k, j, i), hi = f(0, k, j, i + 1);
   for (int v = 0; v < 2; ++v) acc[v] = (lo.v[v] - hi.v[v]) * ihx;
-  lo = f(1, k, j, i, true);
-  hi = f(1, k, j + 1, i, false);
+  lo = f(1, k, j, i);
+  hi = f(1, k, j + 1, i);
   for (int v = 0; v < 2; ++v) acc[v] += (lo.v[v] - hi.v[v]) * ihy;
 }
 
@@ -63,8 +63,7 @@ Array4 make_advection_state(const Grid& grid) {
 
 AdvectionDivergence::AdvectionDivergence(const Grid& grid, Real ux, Real uy, Limiter lim)
     : grid_(grid), ux_(ux), uy_(uy), lim_(lim) {
-  fx_ = Array4("bench_fx", 2, grid.nk(), grid.nj(), grid.ni());
-  fy_ = Array4("bench_fy", 2, grid.nk(), grid.nj(), grid.ni());
+  faces_ = make_face_flux_arrays<2, false>("bench_faces", grid);
 }
 
 void AdvectionDivergence::run(LoopPattern pattern, const Array4& U, const Array4& dUdt) const {
@@ -80,31 +79,17 @@ void AdvectionDivergence::run(LoopPattern pattern, const Array4& U, const Array4
 }
 
 void AdvectionDivergence::fused(const Array4& U, const Array4& dUdt) const {
-  flux_divergence<2>("bench_fused_mdrange", grid_, face_flux(U), dUdt);
+  const AdvectionFaceFlux f = face_flux(U);
+  const Real ihx = 1 / grid_.dx, ihy = 1 / grid_.dy;
+  par_for("bench_fused_mdrange", grid_.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    Real acc[2];
+    cell_dudt(f, k, j, i, ihx, ihy, acc);
+    for (int v = 0; v < 2; ++v) dUdt(v, k, j, i) = acc[v];
+  });
 }
 
 void AdvectionDivergence::split(const Array4& U, const Array4& dUdt) const {
-  const AdvectionFaceFlux f = face_flux(U);
-  const Array4 fx = fx_, fy = fy_;
-  const Box in = grid_.interior();
-  const Real ihx = 1 / grid_.dx, ihy = 1 / grid_.dy;
-  par_for("bench_split_x_faces", Box{in.kl, in.ku, in.jl, in.ju, in.il, in.iu + 1},
-          KOKKOS_LAMBDA(const int k, const int j, const int i) {
-            const FluxVec<2> q = f(0, k, j, i, true);
-            for (int v = 0; v < 2; ++v) fx(v, k, j, i) = q.v[v];
-          });
-  par_for("bench_split_y_faces", Box{in.kl, in.ku, in.jl, in.ju + 1, in.il, in.iu},
-          KOKKOS_LAMBDA(const int k, const int j, const int i) {
-            const FluxVec<2> q = f(1, k, j, i, true);
-            for (int v = 0; v < 2; ++v) fy(v, k, j, i) = q.v[v];
-          });
-  par_for("bench_split_divergence", in, KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    for (int v = 0; v < 2; ++v) {
-      Real acc = (fx(v, k, j, i) - fx(v, k, j, i + 1)) * ihx;
-      acc += (fy(v, k, j, i) - fy(v, k, j + 1, i)) * ihy;
-      dUdt(v, k, j, i) = acc;
-    }
-  });
+  flux_divergence<2>("bench_split_face_arrays", grid_, face_flux(U), faces_, dUdt);
 }
 
 void AdvectionDivergence::team_rows(const Array4& U, const Array4& dUdt) const {
@@ -136,13 +121,13 @@ void AdvectionDivergence::team_rows_scratch(const Array4& U, const Array4& dUdt)
                          const int k = in.kl + m.league_rank() / ny, j = in.jl + m.league_rank() % ny;
                          ScratchRows fx(m.team_scratch(level), 2, nx + 1);
                          Kokkos::parallel_for(Kokkos::TeamVectorRange(m, 0, nx + 1), [&](const int n) {
-                           const FluxVec<2> q = f(0, k, j, in.il + n, true);
+                           const FluxVec<2> q = f(0, k, j, in.il + n);
                            for (int v = 0; v < 2; ++v) fx(v, n) = q.v[v];
                          });
                          m.team_barrier();
                          Kokkos::parallel_for(Kokkos::TeamVectorRange(m, 0, nx), [&](const int n) {
                            const int i = in.il + n;
-                           const FluxVec<2> lo = f(1, k, j, i, true), hi = f(1, k, j + 1, i, false);
+                           const FluxVec<2> lo = f(1, k, j, i), hi = f(1, k, j + 1, i);
                            for (int v = 0; v < 2; ++v) {
                              Real acc = (fx(v, n) - fx(v, n + 1)) * ihx;
                              acc += (lo.v[v] - hi.v[v]) * ihy;
@@ -172,18 +157,18 @@ void AdvectionDivergence::team_strip_scratch(const Array4& U, const Array4& dUdt
         ScratchRows fx(m.team_scratch(level), 2, nx + 1);
         ScratchRows fy(m.team_scratch(level), 2, nx);
         Kokkos::parallel_for(Kokkos::TeamVectorRange(m, 0, nx), [&](const int n) {
-          const FluxVec<2> q = f(1, k, j0, in.il + n, true);
+          const FluxVec<2> q = f(1, k, j0, in.il + n);
           for (int v = 0; v < 2; ++v) fy(v, n) = q.v[v];
         });
         for (int j = j0; j < j1; ++j) {
           Kokkos::parallel_for(Kokkos::TeamVectorRange(m, 0, nx + 1), [&](const int n) {
-            const FluxVec<2> q = f(0, k, j, in.il + n, true);
+            const FluxVec<2> q = f(0, k, j, in.il + n);
             for (int v = 0; v < 2; ++v) fx(v, n) = q.v[v];
           });
           m.team_barrier();
           Kokkos::parallel_for(Kokkos::TeamVectorRange(m, 0, nx), [&](const int n) {
             const int i = in.il + n;
-            const FluxVec<2> hi = f(1, k, j + 1, i, false);
+            const FluxVec<2> hi = f(1, k, j + 1, i);
             for (int v = 0; v < 2; ++v) {
               Real acc = (fx(v, n) - fx(v, n + 1)) * ihx;
               acc += (fy(v, n) - hi.v[v]) * ihy;

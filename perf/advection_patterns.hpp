@@ -6,35 +6,14 @@
 #include <string>
 #include <vector>
 
-#include "kernels/advection.hpp"
-#include "physics/flux_divergence.hpp"
+#include "physics/advection_face_flux.hpp"
 
 namespace gf::bench {
 
-// The scene's face flux (physics/advection_scene.cpp, AdvectionScene::rhs), as a functor so the
-// perf code can drive it through every loop pattern.
-struct AdvectionFaceFlux {
-  Array4 U;
-  Real u0, u1;
-  Limiter lim;
-  KOKKOS_INLINE_FUNCTION FluxVec<2> operator()(const int d, const int k, const int j, const int i, bool) const {
-    const Real un = d == 0 ? u0 : (d == 1 ? u1 : Real(0));
-    FluxVec<2> f;
-    for (int v = 0; v < 2; ++v) {
-      int k0 = k, j0 = j, i0 = i, k1 = k, j1 = j, i1 = i, k2 = k, j2 = j, i2 = i, k3 = k, j3 = j, i3 = i;
-      step_along(d, -2, k0, j0, i0);
-      step_along(d, -1, k1, j1, i1);
-      step_along(d, 1, k3, j3, i3);
-      const FaceStates q = muscl_face(U(v, k0, j0, i0), U(v, k1, j1, i1), U(v, k2, j2, i2), U(v, k3, j3, i3), lim);
-      f.v[v] = upwind_flux(q, un);
-    }
-    return f;
-  }
-};
-
 enum class LoopPattern : int {
-  FusedMDRange = 0,      // (a) src/physics/flux_divergence.hpp as is: MDRange per cell, 4 faces per cell
-  Split = 1,             // (b) face-flux arrays per direction (each face once), then divergence
+  FusedMDRange = 0,      // (a) MDRange per cell, 4 faces per cell (src/ until this study chose (b))
+  Split = 1,             // (b) src/physics/flux_divergence.hpp as is: face-flux arrays per direction
+                         //     (each face once), then divergence
   TeamRows = 2,          // (c) TeamPolicy over rows, TeamVectorRange over i, no scratch
   TeamRowsScratch = 3,   // (c) same, x-face fluxes of the row in a scratch row (each x face once)
   TeamStripScratch = 4,  // (c) team per strip of rows, x row and rolling y row in scratch (each face once)
@@ -69,7 +48,7 @@ class AdvectionDivergence {
   Grid grid_;
   Real ux_, uy_;
   Limiter lim_;
-  Array4 fx_, fy_;  // split: flux through face i-1/2 (fx) and j-1/2 (fy) stored at cell (k, j, i)
+  FaceFluxArrays faces_;  // split: flux through face i-1/2 (x) and j-1/2 (y) stored at cell (k, j, i)
 };
 
 // Compulsory bytes per interior cell of each pattern (see the comment in advection_patterns.cpp).

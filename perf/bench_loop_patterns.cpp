@@ -39,7 +39,8 @@ void advection_flux_divergence(benchmark::State& state) {
 BENCHMARK(advection_flux_divergence)->Apply(patterns)->UseRealTime();
 
 // One RK stage as src/ does it: flux_divergence writes dUdt, rk_combine reads it back.
-// Traffic: 32 (flux: read U, write dUdt) + 64 (combine: read U0, U, dUdt, write U) = 96 B/cell.
+// Traffic: 96 (split flux: read U, write and read back the x and y face fluxes, write dUdt)
+// + 64 (combine: read U0, U, dUdt, write U) = 160 B/cell.
 void advection_flux_then_update(benchmark::State& state) {
   const int n = int(state.range(0));
   const gf::Grid g = gf::bench::square_grid(n);
@@ -50,11 +51,11 @@ void advection_flux_then_update(benchmark::State& state) {
   Kokkos::deep_copy(U0, U);
   const gf::Real dt = 1e-9;  // tiny: the state stays smooth over millions of repetitions
   for (auto _ : state) {
-    div.run(LoopPattern::FusedMDRange, U, dUdt);
+    div.run(LoopPattern::Split, U, dUdt);
     gf::rk_combine(g, 2, 0.5, 0.5, dt, U, U0, dUdt);
     Kokkos::fence();
   }
-  gf::bench::set_rates(state, double(g.cells()), 96.0);
+  gf::bench::set_rates(state, double(g.cells()), 160.0);
 }
 BENCHMARK(advection_flux_then_update)->Apply(gf::bench::grid_sizes)->UseRealTime();
 

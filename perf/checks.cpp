@@ -57,7 +57,7 @@ std::string check_patterns_agree() {
   Array4 U_two = Array4("check_two", 2, g.nk(), g.nj(), g.ni()), U_one("check_one", 2, g.nk(), g.nj(), g.ni());
   Kokkos::deep_copy(U_two, U);
   Kokkos::deep_copy(U_one, U);
-  div.run(LoopPattern::FusedMDRange, U_two, ref);
+  div.run(LoopPattern::Split, U_two, ref);
   rk_combine(g, 2, 0.5, 0.5, dt, U_two, U0, ref);
   div.fused_stage(U, U0, 0.5, 0.5, dt, U_one);
   Kokkos::fence();
@@ -77,7 +77,7 @@ std::string check_patterns_agree() {
   layout.add_scalar("Phi");
   layout.add_scalar("phi");
   const MirrorParity parity = mirror_parity(layout);
-  auto L = [&](const Array4& X, const Array4& dXdt) { div.run(LoopPattern::FusedMDRange, X, dXdt); };
+  auto L = [&](const Array4& X, const Array4& dXdt) { div.run(LoopPattern::Split, X, dXdt); };
   auto fill = [&](const Array4& X) { fill_ghosts(g, Boundaries{}, parity, X); };
   ssp_rk2(g, 2, step, W, W0, out, L, fill);
   Kokkos::fence();

@@ -20,7 +20,7 @@ KERNELS = [  # (benchmark, what it is)
     ("closures_eos", "closures / EOS per cell"),
     ("reconstruct_riemann", "well-balanced MUSCL + HLLC, x faces"),
     ("segregation_flux", "segregation Godunov flux, y faces"),
-    ("advection_flux_divergence", "advection flux divergence (fused, as in src/)"),
+    ("advection_flux_divergence", "advection flux divergence (split face arrays, as in src/)"),
     ("advection_flux_then_update", "flux divergence + rk_combine (src/ stage)"),
     ("advection_fused_stage", "flux + update in one kernel (perf-only)"),
     ("local_sources", "exact T relaxation per cell"),
@@ -102,7 +102,7 @@ def sizes_of(runs, base, **fixed):
 
 def kernel_params(base):
     if base == "advection_flux_divergence":
-        return {"pattern": 0}
+        return {"pattern": 1}  # split_face_arrays: src/physics/flux_divergence.hpp
     if base == "mg_vcycle":
         return {"case": 2}
     return {}
@@ -141,7 +141,8 @@ def report(out_dir):
     # Loop patterns.
     md += ["### Loop-pattern study: advection flux divergence, Mcells/s", "",
            "Same physics and bit-identical dUdt in every pattern (checked before timing). "
-           "Winner in bold; last column: winner over the fused MDRange kernel of src/.", ""]
+           "Winner in bold; last column: winner over the fused MDRange kernel (each face from both sides; src/ used it "
+           "until this study, and now uses split_face_arrays).", ""]
     for t in (1, 2):
         md += [f"{t} thread(s):", "", "| n | " + " | ".join(PATTERNS) + " | winner / fused |",
                "|---|" + "---|" * (len(PATTERNS) + 1)]

@@ -1,8 +1,7 @@
 #include "physics/advection_scene.hpp"
 
 #include "core/phase_timer.hpp"
-#include "kernels/advection.hpp"
-#include "physics/flux_divergence.hpp"
+#include "physics/advection_face_flux.hpp"
 #include "io/text_format.hpp"
 #include "physics/state_check.hpp"
 #include "physics/ssp_rk.hpp"
@@ -25,6 +24,7 @@ AdvectionScene::AdvectionScene(const AdvectionSetup& setup) : setup_(setup) {
   parity_ = mirror_parity(layout);
   U0_ = Array4("U0", layout.nvar(), setup.grid.nk(), setup.grid.nj(), setup.grid.ni());
   dUdt_ = Array4("dUdt", layout.nvar(), setup.grid.nk(), setup.grid.nj(), setup.grid.ni());
+  face_flux_ = make_face_flux_arrays<2, false>("advection_face_flux", setup.grid);
   fill_exact(state_.U, 0);
   fill_ghosts(state_.grid, bc_, parity_, state_.U);
 }
@@ -48,23 +48,8 @@ Real AdvectionScene::stable_dt() const {
 }
 
 void AdvectionScene::rhs(const Array4& U, const Array4& dUdt) const {
-  const Real vel[3] = {setup_.ux, setup_.uy, 0};
-  const Real u0 = vel[0], u1 = vel[1];
-  const Limiter lim = setup_.limiter;
-  auto face_flux = KOKKOS_LAMBDA(const int d, const int k, const int j, const int i, bool) {
-    const Real un = d == 0 ? u0 : (d == 1 ? u1 : Real(0));
-    FluxVec<2> f;
-    for (int v = 0; v < 2; ++v) {
-      int k0 = k, j0 = j, i0 = i, k1 = k, j1 = j, i1 = i, k2 = k, j2 = j, i2 = i, k3 = k, j3 = j, i3 = i;
-      step_along(d, -2, k0, j0, i0);
-      step_along(d, -1, k1, j1, i1);
-      step_along(d, 1, k3, j3, i3);
-      const FaceStates q = muscl_face(U(v, k0, j0, i0), U(v, k1, j1, i1), U(v, k2, j2, i2), U(v, k3, j3, i3), lim);
-      f.v[v] = upwind_flux(q, un);
-    }
-    return f;
-  };
-  flux_divergence<2>("advection_flux_divergence", setup_.grid, face_flux, dUdt);
+  const AdvectionFaceFlux face_flux{U, setup_.ux, setup_.uy, setup_.limiter};
+  flux_divergence<2>("advection_flux_divergence", setup_.grid, face_flux, face_flux_, dUdt);
 }
 
 void AdvectionScene::advance(Real dt) {

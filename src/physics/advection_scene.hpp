@@ -4,6 +4,7 @@
 // averages shifted by u t. Nothing else (temperature, viscosity, segregation, walls) is carried.
 #include "kernels/reconstruct.hpp"
 #include "mesh/boundary.hpp"
+#include "physics/flux_divergence.hpp"
 #include "physics/scene.hpp"
 
 namespace gf {
@@ -45,6 +46,7 @@ class AdvectionScene final : public Scene {
   Boundaries bc_;
   MirrorParity parity_;
   Array4 U0_, dUdt_;
+  FaceFluxArrays face_flux_;
 };
 
 }  // namespace gf

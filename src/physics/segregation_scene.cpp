@@ -85,6 +85,7 @@ SegregationScene::SegregationScene(const SegregationSetup& setup) : setup_(setup
   parity_ = mirror_parity(layout);
   U0_ = Array4("segregation_U0", 1, g.nk(), g.nj(), g.ni());
   dUdt_ = Array4("segregation_dUdt", 1, g.nk(), g.nj(), g.ni());
+  face_flux_ = make_face_flux_arrays<1, false>("segregation_face_flux", g);
   c_ = Array3("segregation_c", g.nk(), g.nj(), g.ni());
 
   Phi_ = sample_at_centres(g, setup.Phi, "segregation_Phi");
@@ -156,7 +157,7 @@ void SegregationScene::rhs(const Array4& U, const Array4& dUdt) const {
     c(k, j, i) = P > 0 ? clamp(U(0, k, j, i) / P, Real(0), Real(1)) : Real(0);
   });
   const FaceParams fp = face_params(setup_);
-  auto face_flux = KOKKOS_LAMBDA(const int d, const int k, const int j, const int i, bool) {
+  auto face_flux = KOKKOS_LAMBDA(const int d, const int k, const int j, const int i) {
     FluxVec<1> f;
     f.v[0] = 0;
     if (closed_face(fp, d, j, i)) return f;
@@ -171,7 +172,7 @@ void SegregationScene::rhs(const Array4& U, const Array4& dUdt) const {
     f.v[0] = segregation_face_flux(Phi_f * fp.u[d], cL, cR, Phi_f, q_n);
     return f;
   };
-  flux_divergence<1>("segregation_flux_divergence", g, face_flux, dUdt);
+  flux_divergence<1>("segregation_flux_divergence", g, face_flux, face_flux_, dUdt);
 }
 
 void SegregationScene::advance(Real dt) {

@@ -11,6 +11,7 @@
 
 #include "kernels/reconstruct.hpp"
 #include "mesh/boundary.hpp"
+#include "physics/flux_divergence.hpp"
 #include "physics/remixing_step.hpp"
 #include "physics/scene.hpp"
 
@@ -60,6 +61,7 @@ class SegregationScene final : public Scene {
   MirrorParity parity_;
   Array3 Phi_, T_, c_;
   Array4 U0_, dUdt_;
+  FaceFluxArrays face_flux_;
   Real max_q_[2] = {0, 0};  // largest |S0 sqrt(T) g_d| over the grid
   std::unique_ptr<RemixingStep> remixing_;
 };

@@ -36,6 +36,7 @@ void compute_primitives(const Grid& grid, const Material& mat, Real Phi_vacuum, 
 template <bool kSeg>
 struct FlowFaceFlux {
   static constexpr int NV = num_conserved<kSeg>();
+  static constexpr int kDim = 2;
   Array4 W;
   Grid grid;
   Material mat;
@@ -51,19 +52,14 @@ struct FlowFaceFlux {
     return {W(wPhi, k, j, i), W(n, k, j, i), W(t, k, j, i), W(wT, k, j, i), W(wC, k, j, i), W(wP, k, j, i)};
   }
 
-  // Flux through the low face of cell (k, j, i) in direction d, as seen by the cell on the right of
-  // it (for_right = true) or on the left: the two differ only by their own hydrostatic correction.
-  KOKKOS_INLINE_FUNCTION FluxVec<NV> operator()(int d, int k, int j, int i, bool for_right) const {
-    return flux(d, k, j, i, for_right, true);
-  }
-
-  // with_correction = false: the Riemann flux alone (cut cells take gravity as an explicit source).
-  KOKKOS_INLINE_FUNCTION FluxVec<NV> flux(int d, int k, int j, int i, bool for_right, bool with_correction) const {
-    Real corr_left, corr_right;
-    FluxVec<NV> out = riemann_flux(d, k, j, i, corr_left, corr_right);
-    if (with_correction) out.v[kMx + d] += for_right ? corr_right : corr_left;
+  // The flux through the low face of cell (k, j, i) in direction d with the hydrostatic corrections
+  // of its normal momentum as the cells on its left and right see them (flux_divergence.hpp).
+  KOKKOS_INLINE_FUNCTION SidedFlux<NV> operator()(int d, int k, int j, int i) const {
+    SidedFlux<NV> out;
+    out.f = riemann_flux(d, k, j, i, out.corr_left, out.corr_right);
     return out;
   }
+  KOKKOS_INLINE_FUNCTION static int corrected_component(int d) { return kMx + d; }
 
   // The Riemann flux through the low face of (k, j, i) in direction d, and the hydrostatic
   // corrections of its normal momentum as the cells on its left and right see them.

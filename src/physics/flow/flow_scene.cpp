@@ -33,8 +33,8 @@ FlowScene<kSeg>::FlowScene(const FlowSetup& setup) : setup_(setup) {
   if (setup.drum) {
     eb_ = build_circle_geometry(g, setup.drum_wall);
     srd_ = std::make_unique<StateRedistribution>(g, eb_);
-    for (int d = 0; d < 2; ++d) face_flux_[d] = Array4(d == 0 ? "flow_eb_flux_x" : "flow_eb_flux_y", NV + 2, g.nk(), g.nj(), g.ni());
   }
+  face_flux_ = make_face_flux_arrays<NV, true>("flow_face_flux", g);
   if (setup.viscous) viscous_ = std::make_unique<FlowViscousSolver>(setup, eb_);
 }
 
@@ -222,15 +222,14 @@ void FlowScene<kSeg>::rhs(const Array4& U, const Array4& dUdt) const {
     rhs_embedded(dUdt);
     return;
   }
-  flux_divergence<NV>("flow_flux_divergence", state_.grid, face_flux(), dUdt);
+  flux_divergence<NV>("flow_flux_divergence", state_.grid, face_flux(), face_flux_, dUdt);
 }
 
 // Cut-cell update: fluxes through the open part of each face, the wall pressure on the wall segment,
 // and in cut cells gravity as an explicit source (the hydrostatic correction assumes full faces).
 // Small cells are then stabilised by state redistribution after each stage. Each open face's flux
-// is computed once into face_flux_[d] (the Riemann flux, then the hydrostatic corrections of its
-// normal momentum for the cells on its left and right): 1.8x cheaper than evaluating it from both
-// sides (perf/README.md), and the same numbers.
+// and its two hydrostatic corrections are computed once into face_flux_, as in flux_divergence.hpp;
+// only full cells add the corrections.
 template <bool kSeg>
 void FlowScene<kSeg>::rhs_embedded(const Array4& dUdt) const {
   const FlowFaceFlux<kSeg> ff = face_flux();
@@ -239,22 +238,9 @@ void FlowScene<kSeg>::rhs_embedded(const Array4& dUdt) const {
   const Array4 W = W_;
   const Real gx = setup_.gravity[0], gy = setup_.gravity[1];
   const Box cells = g.interior();
-  for (int d = 0; d < 2; ++d) {
-    const Array4 F = face_flux_[d];
-    const Array3 ap = d == 0 ? eb.ax : eb.ay;
-    Box faces = cells;
-    (d == 0 ? faces.iu : faces.ju) += 1;
-    par_for(d == 0 ? "flow_eb_face_flux_x" : "flow_eb_face_flux_y", faces,
-            KOKKOS_LAMBDA(const int k, const int j, const int i) {
-      if (!(ap(k, j, i) > 0)) return;
-      Real cl, cr;
-      const FluxVec<NV> f = ff.riemann_flux(d, k, j, i, cl, cr);
-      for (int v = 0; v < NV; ++v) F(v, k, j, i) = f.v[v];
-      F(NV, k, j, i) = cl;
-      F(NV + 1, k, j, i) = cr;
-    });
-  }
-  const Array4 Fx = face_flux_[0], Fy = face_flux_[1];
+  const Array3 apertures[2] = {eb.ax, eb.ay};
+  compute_face_fluxes<NV>("flow_eb_face_flux", g, ff, face_flux_, apertures);
+  const Array4 Fx = face_flux_.dir[0], Fy = face_flux_.dir[1];
   par_for("flow_eb_flux_divergence", cells, KOKKOS_LAMBDA(const int k, const int j, const int i) {
     const Real kap = eb.kappa(k, j, i);
     if (kap <= 0) {

@@ -73,7 +73,7 @@ class FlowScene final : public Scene {
   FlowSetup setup_;
   MirrorParity parity_;
   Array4 U0_, dUdt_;
-  Array4 face_flux_[2];  // drum: each open face's flux and its two hydrostatic corrections
+  FaceFluxArrays face_flux_;  // each open face's flux and its two hydrostatic corrections
   mutable Array4 W_;
   std::unique_ptr<FlowViscousSolver> viscous_;
   EBGeometry eb_;

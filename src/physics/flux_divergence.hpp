@@ -86,10 +86,10 @@ void compute_faces_along(const std::string& label, const Grid& grid, const FaceF
 template <int NV, class FaceFlux>
 void compute_face_fluxes(const std::string& label, const Grid& grid, const FaceFlux& face_flux,
                          const FaceFluxArrays& F, const Array3* open = nullptr) {
+  if (grid.dim() > face_flux_dim<FaceFlux>::value) throw std::logic_error(label + ": a 2D face flux on a 3D grid");
   const bool masked = open != nullptr;
   detail::compute_faces_along<0, NV>(label + "_x", grid, face_flux, F.dir[0], masked ? open[0] : Array3(), masked);
   detail::compute_faces_along<1, NV>(label + "_y", grid, face_flux, F.dir[1], masked ? open[1] : Array3(), masked);
-  if (grid.dim() > face_flux_dim<FaceFlux>::value) throw std::logic_error(label + ": a 2D face flux on a 3D grid");
   if constexpr (face_flux_dim<FaceFlux>::value == 3) {
     if (grid.dim() == 3) {
       detail::compute_faces_along<2, NV>(label + "_z", grid, face_flux, F.dir[2], masked ? open[2] : Array3(), masked);

@@ -89,8 +89,11 @@ std::unique_ptr<Scene> build_cooling(const config::Params& p) {
 struct LithostaticProfile {
   Material mat;
   Real Pm, gabs, h_s = 0;
+  // Phi0 at the surface itself (depth 0): Simpson's first node is there, and 0 in its place lost
+  // Phi0 h / 1200 of the mass, which raised h_s by 1e-4 m and put an error of 1e-4 m x Phi0 / dy in
+  // the surface cell of the reference (Linf 0.045 at 4x80, growing as dy shrank; issue 17).
   Real Phi_at_depth(Real depth) const {
-    return depth <= 0 ? Real(0) : lithostatic_Phi(lithostatic_p_at_depth(depth, Pm, mat, gabs), Pm, mat);
+    return depth < 0 ? Real(0) : lithostatic_Phi(lithostatic_p_at_depth(depth, Pm, mat, gabs), Pm, mat);
   }
   Real mass_below_surface(Real h) const {  // int_0^h Phi(depth) d depth, Simpson on 400 panels
     const int n = 400;

@@ -8,9 +8,10 @@
 // which vanish exactly in the discrete lithostatic equilibrium p_P - p_C = g_d h (Phi_C + Phi_P)/2.
 // The face volume fraction follows from the inverse EOS at the face's T and c, so at equilibrium both
 // sides of a face carry the same pressure and zero velocity and the (HLLC) flux is pure pressure.
-// The momentum flux seen by cell C is the Riemann flux plus a correction (p_C + s sigma/2 - p_face),
-// which is where gravity enters: without clamping the corrections sum to exactly Phi_C g_d h, and at
-// equilibrium they cancel the pressure difference to round-off (Audusse et al. 2004, generalised).
+// The momentum flux seen by cell C is the Riemann flux plus a correction -s g_d Phi_C h/2, which is
+// where gravity enters: the corrections sum to exactly Phi_C g_d h, and at equilibrium they cancel
+// the pressure difference to round-off (Audusse et al. 2004, generalised). Unclamped it equals
+// p_C + s sigma/2 - p_face.
 #include "kernels/closures.hpp"
 #include "kernels/eos_inverse.hpp"
 #include "kernels/reconstruct.hpp"
@@ -28,20 +29,50 @@ struct SideRecon {
   Real correction;    // added to the normal-momentum flux seen by cell C
 };
 
-// Effective cell-centre pressure of a dilute cell (Phi < Phi0) resting on a dense one: at least half
-// its weight per unit face, max(p, |g_d| Phi h / 2), so that its low face (along g) carries its whole
-// weight and its high face none. A dense cell keeps its EOS pressure.
-// Only a cell nearly at rest is a resting layer: the weight resting_weight fades it out over normal
-// speeds up to 0.1 sqrt(|g_d| h), so a dilute cell falling onto a bed (impact) keeps the dilute treatment.
-KOKKOS_INLINE_FUNCTION Real resting_weight(const CellPrim& C, Real g_d, Real h) {
+// How much a dilute cell C (Phi < Phi0) is a partly filled surface cell resting on the cell B below it
+// (along g), in [0, 1]: its content is then a layer lying on its low face, which carries its whole
+// weight, and its high face carries none. Continuous in B's state and in C's speed (a free surface
+// of cells that switch treatments makes a flowing drum sensitive: tests/test_solver_guess.cpp):
+//  - B carries it as far as B's own pressure holds B's half weight, p_B / (|g_d| Phi_B h / 2): a
+//    settled bed's top row (p_B >= that) fully, a top row still being compacted partly, a cold
+//    dilute cell not at all;
+//  - only a cell nearly at rest on B is a resting layer: it fades out over normal speeds relative to
+//    B up to 0.1 sqrt(|g_d| h), so a dilute cell falling onto a bed (impact) keeps the dilute
+//    treatment. rising_only counts only motion against g (for the layer's top, which a resting or
+//    falling layer does not reach).
+KOKKOS_INLINE_FUNCTION Real surface_cell_weight(const CellPrim& C, const CellPrim& B, Real g_d, Real h,
+                                                bool rising_only = false) {
+  const Real half_weight_B = Real(0.5) * kmath::fabs(g_d) * B.Phi * h;
+  if (g_d == 0 || !(half_weight_B > 0)) return 0;
+  const Real bed_below = clamp(B.p / half_weight_B, Real(0), Real(1));
   const Real u_ref = Real(0.1) * kmath::sqrt(kmath::fabs(g_d) * h);
-  return clamp(1 - kmath::fabs(C.un) / u_ref, Real(0), Real(1));
+  const Real du = C.un - B.un;  // relative to the cell it rests on (a drum's bed turns)
+  const Real speed = rising_only ? max2(g_d < 0 ? du : -du, Real(0)) : kmath::fabs(du);
+  const Real at_rest = clamp(1 - speed / u_ref, Real(0), Real(1));
+  return bed_below * at_rest;
 }
 
-KOKKOS_INLINE_FUNCTION Real resting_pressure(const CellPrim& C, Real g_d, Real h, const Material& mat) {
-  if (C.Phi >= mat.Phi0) return C.p;
-  const Real theta = resting_weight(C, g_d, h);
-  return theta * max2(C.p, Real(0.5) * kmath::fabs(g_d) * C.Phi * h) + (1 - theta) * C.p;
+// Effective cell-centre pressure of such a cell: at least half its weight per unit face,
+// max(p, |g_d| Phi h / 2), in the proportion surface_cell_weight. Dense cells continue it: one with
+// p below half its weight (only a top row still being compacted) keeps a support that fades from
+// the same value at Phi0 to none at Phi0 + 0.01 Phi0, so a cell crossing Phi0 (a drum's bed turns
+// its surface cells through it) sees no jump in its support. A settled bed's top row holds p >= its
+// half weight, where this is p.
+KOKKOS_INLINE_FUNCTION Real resting_pressure(const CellPrim& C, const CellPrim& B, Real g_d, Real h, const Material& mat) {
+  const Real support = max2(Real(0.5) * kmath::fabs(g_d) * C.Phi * h - C.p, Real(0));
+  if (!(support > 0)) return C.p;
+  const Real dense_fade = clamp(1 - (C.Phi - mat.Phi0) / (Real(0.01) * mat.Phi0), Real(0), Real(1));
+  return C.p + dense_fade * surface_cell_weight(C, B, g_d, h) * support;
+}
+
+// A dilute layer in a cell of height h under gravity g_d is an isothermal atmosphere of scale height
+// H = p / (Phi |g_d|): Phi(z) ~ exp(-z / H). Its top (z = h) holds the fraction x / (e^x - 1) of the
+// cell's mean, x = h / H: 1 for a hot layer (H >> h), exponentially small for a cold one, 0 at p = 0.
+KOKKOS_INLINE_FUNCTION Real atmosphere_top_fraction(const CellPrim& C, Real g_d, Real h) {
+  if (!(C.p > 0)) return 0;
+  const Real x = kmath::fabs(g_d) * C.Phi * h / C.p;
+  if (x < Real(1e-8)) return 1;
+  return x < Real(700) ? x / kmath::expm1(x) : Real(0);
 }
 
 KOKKOS_INLINE_FUNCTION SideRecon reconstruct_side(const CellPrim& M, const CellPrim& C, const CellPrim& P, Real s,
@@ -55,42 +86,45 @@ KOKKOS_INLINE_FUNCTION SideRecon reconstruct_side(const CellPrim& M, const CellP
   f.c = clamp(C.c + half * limited_slope(C.c - M.c, P.c - C.c, lim), Real(0), Real(1));
   const Real Phi_lin = C.Phi + half * limited_slope(C.Phi - M.Phi, P.Phi - C.Phi, lim);
   const Real Pm = phimax(f.c, mat.packing);
-  // The neighbour below C along g (M for g_d < 0, P for g_d > 0); none without gravity along d.
-  const bool dense_below = g_d != 0 && (g_d < 0 ? M.Phi : P.Phi) >= mat.Phi0;
   if (C.Phi >= mat.Phi0) {
     // Dense (yield-supported) cell: hydrostatic reconstruction of the pressure. A dilute neighbour
     // above C rests on C: its pressure is its effective one (resting_pressure).
-    const Real pM = g_d > 0 ? resting_pressure(M, g_d, h, mat) : M.p;
-    const Real pP = g_d < 0 ? resting_pressure(P, g_d, h, mat) : P.p;
-    const Real dm = C.p - pM - g_d * h * Real(0.5) * (M.Phi + C.Phi);
-    const Real dp = pP - C.p - g_d * h * Real(0.5) * (C.Phi + P.Phi);
+    // C's own is its effective pressure too (on the cell below it; none without gravity along d).
+    const Real pM = g_d > 0 ? resting_pressure(M, C, g_d, h, mat) : M.p;
+    const Real pP = g_d < 0 ? resting_pressure(P, C, g_d, h, mat) : P.p;
+    const Real pC = g_d != 0 ? resting_pressure(C, g_d < 0 ? M : P, g_d, h, mat) : C.p;
+    const Real dm = pC - pM - g_d * h * Real(0.5) * (M.Phi + C.Phi);
+    const Real dp = pP - pC - g_d * h * Real(0.5) * (C.Phi + P.Phi);
     const Real sigma = limited_slope(dm, dp, lim);
-    f.p = max2(C.p + half * (g_d * C.Phi * h + sigma), Real(0));
-    r.correction = C.p + half * sigma - f.p;
+    // Clamped at 0 for the Riemann problem; the correction still applies the whole weight (a
+    // clamp-consistent correction took the weight above p_C from a top row with p_C < w/2, a false
+    // equilibrium: a settling bed's top row sat at p_C = w/2 under a skin it could not carry).
+    f.p = max2(pC + half * (g_d * C.Phi * h + sigma), Real(0));
+    r.correction = -half * g_d * C.Phi * h;
     // Where the pressure says nothing about Phi (T = 0 and p = 0 at a free surface) the limited
     // linear Phi, capped at Phi0, is used.
     f.Phi = Phi_from_pressure(f.p, f.T, Pm, mat.Phi0, mat.T0, Phi_lin);
-  } else if (dense_below) {
-    // Dilute cell resting on a dense one: a partly filled cell at the free surface. Its content is a
-    // layer lying on the face below, which carries its whole weight; the face above carries none
-    // (resting_pressure). Face pressures are its effective pressure -+ half its weight, so a resting
-    // skin above a bed in the discrete balance p_bed - w = p_face of the skin is an equilibrium with
-    // zero mass flux (HLLC at equal pressure and rest). The corrections are the same weight split as
-    // below; only the face pressures differ from the EOS. Without it the skin's weight has no
-    // support (EOS pressure 0 at T = 0 below Phi0): no discrete equilibrium exists for a bed whose mass
-    // is not a whole number of equilibrium rows, and the skin circulates for ever (issue 17).
-    const Real pt = resting_pressure(C, g_d, h, mat);
-    f.Phi = clamp(Phi_lin, Real(0), Real(0.999) * Pm);
-    const Real p_eos = pressure(f.Phi, f.T, compress_G(f.Phi, Pm), mat);
-    const Real theta = resting_weight(C, g_d, h);
-    f.p = theta * max2(pt + half * g_d * C.Phi * h, Real(0)) + (1 - theta) * p_eos;
-    r.correction = -half * g_d * C.Phi * h;
   } else {
     // Dilute cell: its pressure scale height can be far below h (T -> 0 makes it pressureless), so a
     // hydrostatic extrapolation would invent dense face states. Plain MUSCL of Phi, the face pressure
     // from the EOS, and the whole weight Phi_C g_d h as the explicit source (split over the faces).
-    f.Phi = clamp(Phi_lin, Real(0), Real(0.999) * Pm);
-    f.p = pressure(f.Phi, f.T, compress_G(f.Phi, Pm), mat);
+    // As a partly filled surface cell (weight sw, surface_cell_weight) its face pressures are its
+    // effective pressure -+ half its weight: a resting skin in the discrete balance
+    // p_bed - w_bed / 2 = w_skin is an equilibrium with zero mass flux (HLLC at equal pressure and
+    // rest). Without it the skin's weight had no support (EOS pressure 0 at T = 0): no discrete
+    // equilibrium exists for a bed whose mass is not a whole number of equilibrium rows, and the skin
+    // circulated for ever (issue 17). Its high face sees the top of the layer's atmosphere
+    // (atmosphere_top_fraction): a cold skin reaches it with nothing, so HLL moves no mass into the
+    // empty cell above (the MUSCL value there fed a dust of Phi 1e-6 that fell back at 3e-2 m/s).
+    const CellPrim& below = g_d < 0 ? M : P;
+    const Real sw = surface_cell_weight(C, below, g_d, h);
+    const bool high_face = s * g_d < 0;
+    const Real sw_top = high_face ? surface_cell_weight(C, below, g_d, h, true) : Real(0);
+    const Real top = 1 - sw_top * (1 - atmosphere_top_fraction(C, g_d, h));
+    f.Phi = top * clamp(Phi_lin, Real(0), Real(0.999) * Pm);
+    const Real p_eos = pressure(f.Phi, f.T, compress_G(f.Phi, Pm), mat);
+    const Real p_rest = max2(C.p, Real(0.5) * kmath::fabs(g_d) * C.Phi * h);
+    f.p = sw * max2(p_rest + half * g_d * C.Phi * h, Real(0)) + (1 - sw) * p_eos;
     r.correction = -half * g_d * C.Phi * h;
   }
   f.cs = safe_sqrt(sound_speed2(f.Phi, f.T, f.c, mat));

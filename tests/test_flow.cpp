@@ -3,26 +3,22 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
+#include "flow_test_util.hpp"
 #include "physics/flow/flow_scene.hpp"
 #include "physics/flow/flow_viscous.hpp"
 #include "physics/flow/velocity_gradient.hpp"
-#include "physics/run_loop.hpp"
-#include "scenes/registry.hpp"
 #include "verify/exact_solutions.hpp"
 
 namespace {
 
 using gf::Real;
 
-std::unique_ptr<gf::Scene> build(const std::string& name, std::vector<std::string> sets) {
-  sets.push_back("output.enabled=false");
-  const gf::LoadedCase lc = gf::load_case(std::string(GRANFLOW_SOURCE_DIR) + "/cases/" + name + ".toml", sets);
-  return lc.scene->build(lc.params);
-}
-
-gf::FlowScene<false>& flow(gf::Scene& s) { return dynamic_cast<gf::FlowScene<false>&>(s); }
+using gf::test::build;
+using gf::test::flow;
+using gf::test::run_to;
 
 // A 2-component field on g's cells (ghosts included) of values uniform in [-1, 1).
 gf::Array4 random_velocity(const gf::Grid& g, std::mt19937& rng, const char* name) {
@@ -72,15 +68,6 @@ int cells_small_out_of_bounds(const gf::Grid& g, const gf::Array4& U) {
   return bad;
 }
 
-void run_to(gf::Scene& s, double t_end, long long max_steps = -1) {
-  gf::RunControl c;
-  c.t_end = t_end;
-  c.max_steps = max_steps;
-  c.write_output = false;
-  c.progress = false;
-  gf::run_scene(s, c);
-}
-
 }  // namespace
 
 TEST(FlowLithostatic, DiscreteEquilibriumStaysAtRestFor10000Steps) {
@@ -88,96 +75,11 @@ TEST(FlowLithostatic, DiscreteEquilibriumStaysAtRestFor10000Steps) {
   const auto d0 = s->diagnostics();
   run_to(*s, 1e3, 10000);
   EXPECT_EQ(s->state().step, 10000);
+  std::printf("discrete equilibrium 4x32 after 10000 steps: max |u| %.3e m/s, max T %.3e\n", flow(*s).max_speed(),
+              s->diagnostics().max_T);
   EXPECT_LT(flow(*s).max_speed(), 1e-10);
   EXPECT_LT(s->diagnostics().max_T, 1e-20);
   EXPECT_NEAR(s->diagnostics().total_mass, d0.total_mass, 1e-12 * d0.total_mass);
-}
-
-TEST(FlowLithostatic, UniformBedSettlesToTheLithostaticProfile) {
-  auto s = build("lithostatic", {"grid.ny=16", "time.t_end=0.2"});
-  const auto e0 = s->error_vs_exact();
-  const auto d0 = s->diagnostics();
-  run_to(*s, 0.2);
-  const auto e1 = s->error_vs_exact();
-  ASSERT_TRUE(e0 && e1);
-  std::printf("lithostatic 4x16: L1 error of Phi/Phi0 %.3e at start, %.3e at t = 0.2 s\n", e0->l1, e1->l1);
-  // Settling removes most of the initial misfit; what is left sits in the still-agitated free-surface
-  // layer (see the grid study in the closing note), so no absolute level is asserted here.
-  EXPECT_LT(e1->l1, 0.25 * e0->l1);
-  EXPECT_NEAR(s->diagnostics().total_mass, d0.total_mass, 1e-12 * d0.total_mass);
-  // The bed (Phi >= Phi0) is at rest. The partly filled surface row (Phi = 0.33 < Phi0 here) is not:
-  // it moves at about 1e-2 m/s and holds all of the kinetic energy (1.8e-9 against 6e-15 in the bed),
-  // the open defect of issue 17. Until the ghost-face fix of the viscous operator its doubled coupling
-  // in two of the four columns damped that row below the former bound on the total (1e-6 M).
-  auto& f = flow(*s);
-  f.update_primitives();
-  const gf::Grid& g = f.state().grid;
-  const std::vector<double> Phi = gf::interior_to_host(g, f.primitives(), gf::flow::wPhi);
-  const std::vector<double> ux = gf::interior_to_host(g, f.primitives(), gf::flow::wUx);
-  const std::vector<double> uy = gf::interior_to_host(g, f.primitives(), gf::flow::wUy);
-  double bed_ke = 0;
-  for (size_t n = 0; n < Phi.size(); ++n)
-    if (Phi[n] >= f.setup().material.Phi0) bed_ke += 0.5 * Phi[n] * (ux[n] * ux[n] + uy[n] * uy[n]) * g.cell_volume();
-  EXPECT_LT(bed_ke, 1e-10 * d0.total_mass);
-}
-
-namespace {
-
-// Column masses (sum over j of Phi dy, per column i) and max |u_x| over the interior of a 2D flow scene.
-struct ColumnSpread {
-  double mass_spread = 0;  // (max - min) / mean of the column masses
-  double max_ux = 0;       // m/s
-};
-
-ColumnSpread column_spread(const gf::FlowScene<false>& f) {
-  const auto& g = f.state().grid;
-  f.update_primitives();
-  const std::vector<double> Phi = gf::interior_to_host(g, f.state().U, gf::flow::kPhi);
-  const std::vector<double> ux = gf::interior_to_host(g, f.primitives(), gf::flow::wUx);
-  std::vector<double> col(g.nx, 0.0);
-  ColumnSpread r;
-  for (int j = 0; j < g.ny; ++j)
-    for (int i = 0; i < g.nx; ++i) {
-      col[i] += Phi[size_t(j) * g.nx + i] * g.dy;
-      r.max_ux = std::max(r.max_ux, std::abs(ux[size_t(j) * g.nx + i]));
-    }
-  double lo = col[0], hi = col[0], mean = 0;
-  for (double m : col) {
-    lo = std::min(lo, m);
-    hi = std::max(hi, m);
-    mean += m / g.nx;
-  }
-  r.mass_spread = (hi - lo) / mean;
-  return r;
-}
-
-}  // namespace
-
-// Issue 17: the viscous operator counted the faces between two ghost cells, which doubled the first
-// and last columns' vertical coupling under periodic x, so an x-uniform bed grew x-variation from its
-// first implicit step (|u_x| 1.8e-3 m/s). A uniform bed under periodic x must stay x-uniform: column
-// masses equal and u_x at round-off, after one step and after 200.
-// The implicit solves run to flow.solver_rtol = 1e-12 here: the red-black Gauss-Seidel smoother of
-// the MG preconditioner is not invariant under a shift by one cell, so the solves' own error varies
-// in x. At the default 1e-9 that error alone spreads the column masses by 1.2e-12 in 200 steps on
-// 8x32 (2e-15 at 1e-12, 1.6e-16 at 1e-14); the operator itself is tested, not the solver tolerance.
-TEST(FlowLithostatic, XUniformBedStaysXUniformUnderPeriodicX) {
-  for (int nx : {4, 8}) {
-    // Square cells: lx = nx dy with the case file's ly = 0.1 and ny = 32.
-    const std::string lx = "grid.lx=" + std::to_string(nx * 0.1 / 32);
-    auto s = build("lithostatic", {"grid.nx=" + std::to_string(nx), lx, "grid.ny=32", "boundary.x=periodic",
-                                   "flow.solver_rtol=1e-12"});
-    auto& f = flow(*s);
-    for (long long steps : {1LL, 200LL}) {
-      run_to(*s, 1e3, steps);
-      ASSERT_EQ(s->state().step, steps);
-      const ColumnSpread r = column_spread(f);
-      std::printf("x-uniform bed %dx32 after %lld steps: column-mass spread %.3e, max |u_x| %.3e m/s\n", nx, steps,
-                  r.mass_spread, r.max_ux);
-      EXPECT_LE(r.mass_spread, 1e-13) << nx << "x32 after " << steps << " steps";
-      EXPECT_LE(r.max_ux, 1e-14) << nx << "x32 after " << steps << " steps";
-    }
-  }
 }
 
 TEST(FlowCooling, HaffCoolingFollowsTheExactLaw) {

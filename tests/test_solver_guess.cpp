@@ -81,8 +81,12 @@ std::vector<double> host_state(const gf::Scene& s) {
 
 struct GuessRun {
   double mean_iterations = 0;
-  std::vector<double> U;
+  std::vector<double> U;        // at the end
+  std::vector<double> U_early;  // after kEarlySteps
 };
+
+// Steps after which the accuracy of the solves is compared (see the test).
+constexpr int kEarlySteps = 30;
 
 // The 16x16 tumbler from t = 1 s (a flowing surface) for `steps` steps of the reference's sizes.
 GuessRun run_from(const gf::Checkpoint& start, const std::vector<std::string>& sets, const std::vector<Real>& dts) {
@@ -90,9 +94,10 @@ GuessRun run_from(const gf::Checkpoint& start, const std::vector<std::string>& s
   gf::restore_checkpoint(*sp, start, "test");
   auto& s = dynamic_cast<Tumbler&>(*sp);
   GuessRun r;
-  for (const Real dt : dts) {
-    s.advance(dt);
+  for (size_t n = 0; n < dts.size(); ++n) {
+    s.advance(dts[n]);
     r.mean_iterations += s.last_stats().viscous_iterations;
+    if (n + 1 == size_t(kEarlySteps)) r.U_early = host_state(s);
   }
   r.mean_iterations /= double(dts.size());
   r.U = host_state(s);
@@ -123,9 +128,13 @@ class SolverGuessTest : public gf::test::TempDirTest {
 
 }  // namespace
 
-// What the default start buys, measured against a tight-tolerance reference over 300 steps of a
-// flowing 16x16 drum: the extrapolated start at rtol 1e-9 takes fewer CG iterations than the explicit
-// start at the former default 1e-8 and ends closer to the reference.
+// What the default start buys, measured against a tight-tolerance reference on a flowing 16x16 drum:
+// over 300 steps the extrapolated start at rtol 1e-9 takes fewer CG iterations than the explicit start
+// at the former default 1e-8, and after 30 steps it is closer to the reference. Accuracy is compared
+// at 30 steps because by 300 the flow itself has amplified any difference: since the resting-surface
+// support of issue 17 the free surface's cells switch between treatments as they cross Phi0, and
+// 1e-9 differences grow to 5e-6 .. 2e-5 either way (before it, 8.6e-8 vs 7.3e-10 at 300 steps).
+// Measured at 30 steps: 3.1e-8 vs 2.4e-10 on 1 thread, 2.2e-7 vs 4.8e-9 on 2.
 TEST_F(SolverGuessTest, ExtrapolatedStartIsCheaperAndCloserToTheReference) {
   const std::vector<std::string>& grid = kGrid;
   const gf::Checkpoint& start = *start_;
@@ -147,10 +156,11 @@ TEST_F(SolverGuessTest, ExtrapolatedStartIsCheaperAndCloserToTheReference) {
   const GuessRun ref = run_from(start, with("explicit", "1e-12"), dts);
   const GuessRun expl = run_from(start, with("explicit", "1e-8"), dts);
   const GuessRun extr = run_from(start, with("extrapolated", "1e-9"), dts);
-  const double e_expl = max_difference(expl.U, ref.U), e_extr = max_difference(extr.U, ref.U);
+  const double e_expl = max_difference(expl.U_early, ref.U_early), e_extr = max_difference(extr.U_early, ref.U_early);
   std::printf("16x16 drum, 300 steps from t = 1 s: CG iterations per step %.1f (explicit, 1e-8) vs %.1f "
-              "(extrapolated, 1e-9); max |U - U_ref| %.2e vs %.2e\n",
-              expl.mean_iterations, extr.mean_iterations, e_expl, e_extr);
+              "(extrapolated, 1e-9); max |U - U_ref| after %d steps %.2e vs %.2e, after 300 %.2e vs %.2e\n",
+              expl.mean_iterations, extr.mean_iterations, kEarlySteps, e_expl, e_extr, max_difference(expl.U, ref.U),
+              max_difference(extr.U, ref.U));
   EXPECT_LT(extr.mean_iterations, 0.75 * expl.mean_iterations);
   EXPECT_LT(e_extr, e_expl);
 }

@@ -126,11 +126,18 @@ struct LithostaticProfile {
 };
 
 // Rows of the discrete equilibrium the well-balanced scheme keeps at rest: p_j - p_{j+1} =
-// |g| dy (Phi_j + Phi_{j+1}) / 2 with Phi = lithostatic_Phi(p), from p = 0 (Phi = Phi0) in the top row.
+// |g| dy (Phi_j + Phi_{j+1}) / 2 with Phi = lithostatic_Phi(p), from the top row, whose upper face
+// (the free surface) carries nothing: its centre holds half its own weight, p = |g| dy Phi / 2.
 std::vector<Real> discrete_lithostatic_rows(int top_row, Real dy, Real Pm, Real gabs, const Material& mat) {
   std::vector<Real> Phi(top_row + 1), p(top_row + 1);
-  p[top_row] = 0;
-  Phi[top_row] = lithostatic_Phi(0, Pm, mat);
+  Real p_top = 0;
+  for (int it = 0; it < 200; ++it) {  // contraction, as below
+    const Real next = gabs * dy * Real(0.5) * lithostatic_Phi(p_top, Pm, mat);
+    if (next == p_top) break;
+    p_top = next;
+  }
+  p[top_row] = p_top;
+  Phi[top_row] = lithostatic_Phi(p_top, Pm, mat);
   for (int j = top_row - 1; j >= 0; --j) {
     Real pj = p[j + 1] + gabs * dy * Phi[j + 1];
     for (int it = 0; it < 200; ++it) {  // contraction: |dPhi/dp| |g| dy / 2 << 1

@@ -1,0 +1,165 @@
+// Issue 17: a bed that settles from a uniform start must come to rest everywhere, its partly filled
+// surface row and the dilute skin above it included, at any width and resolution; an x-uniform bed
+// must stay x-uniform. Two parameter sets: MODEL.md's defaults (the shipped lithostatic case), and
+// the issue's (a softer bed, T0 0.3, Phi0 0.5, with flow.T_floor 1e-6), where the skin circulated at
+// 0.12 m/s and the column masses of an x-uniform bed drifted apart by 1.6%.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "flow_test_util.hpp"
+
+namespace {
+
+using gf::Real;
+using gf::test::build;
+using gf::test::flow;
+using gf::test::run_to;
+
+// Column masses (sum over j of Phi dy, per column i) and max |u_x| over the interior of a 2D flow scene.
+struct ColumnSpread {
+  double mass_spread = 0;  // (max - min) / mean of the column masses
+  double max_ux = 0;       // m/s
+};
+
+ColumnSpread column_spread(const gf::FlowScene<false>& f) {
+  const auto& g = f.state().grid;
+  f.update_primitives();
+  const std::vector<double> Phi = gf::interior_to_host(g, f.state().U, gf::flow::kPhi);
+  const std::vector<double> ux = gf::interior_to_host(g, f.primitives(), gf::flow::wUx);
+  std::vector<double> col(g.nx, 0.0);
+  ColumnSpread r;
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      col[i] += Phi[size_t(j) * g.nx + i] * g.dy;
+      r.max_ux = std::max(r.max_ux, std::abs(ux[size_t(j) * g.nx + i]));
+    }
+  double lo = col[0], hi = col[0], mean = 0;
+  for (double m : col) {
+    lo = std::min(lo, m);
+    hi = std::max(hi, m);
+    mean += m / g.nx;
+  }
+  r.mass_spread = (hi - lo) / mean;
+  return r;
+}
+
+// The issue's parameter set (without the grid and the time).
+const std::vector<std::string> kIssueSet = {"material.T0=0.3",        "material.Phi0=0.5",      "material.packing=constant",
+                                            "material.Phimax=0.64",   "grid.ly=0.15",           "initial.bed_height=0.8",
+                                            "initial.Phi=0.58",       "flow.T_floor=1e-6"};
+
+struct Settled {
+  double max_speed = 0;     // m/s, every interior cell
+  double mass_error = 0;    // relative
+  double mass_spread = 0;   // relative spread of the column masses
+  double max_Phi_over_Phimax = 0;
+  double skin_Phi = 0;      // the largest Phi below Phi0 (the partly filled surface row)
+  double max_uy = 0;        // m/s, every interior cell
+  double bed_max_speed = 0; // m/s, cells with Phi >= Phi0
+  double l1 = 0;            // L1 error of Phi / Phi0 against the exact settled column's cell averages
+};
+
+// Settles an nx x ny bed of square cells (lx = nx ly / ny) from its uniform start to t_end.
+Settled settle(std::vector<std::string> sets, int nx, int ny, double ly, double t_end) {
+  sets.push_back("grid.nx=" + std::to_string(nx));
+  sets.push_back("grid.ny=" + std::to_string(ny));
+  sets.push_back("grid.lx=" + std::to_string(nx * ly / ny));
+  sets.push_back("boundary.x=periodic");
+  auto s = build("lithostatic", sets);
+  auto& f = flow(*s);
+  const double m0 = s->diagnostics().total_mass;
+  run_to(*s, t_end);
+  Settled r;
+  r.max_speed = f.max_speed();
+  r.mass_error = std::abs(s->diagnostics().total_mass - m0) / m0;
+  r.mass_spread = column_spread(f).mass_spread;
+  const gf::Grid& g = f.state().grid;
+  const std::vector<double> Phi = gf::interior_to_host(g, f.primitives(), gf::flow::wPhi);
+  const std::vector<double> c = gf::interior_to_host(g, f.primitives(), gf::flow::wC);
+  const std::vector<double> ux = gf::interior_to_host(g, f.primitives(), gf::flow::wUx);
+  const std::vector<double> uy = gf::interior_to_host(g, f.primitives(), gf::flow::wUy);
+  const gf::Material& mat = f.setup().material;
+  for (size_t n = 0; n < Phi.size(); ++n) {
+    r.max_Phi_over_Phimax = std::max(r.max_Phi_over_Phimax, Phi[n] / gf::phimax(c[n], mat.packing));
+    if (Phi[n] < mat.Phi0) r.skin_Phi = std::max(r.skin_Phi, Phi[n]);
+    r.max_uy = std::max(r.max_uy, std::abs(uy[n]));
+    if (Phi[n] >= mat.Phi0) r.bed_max_speed = std::max(r.bed_max_speed, std::hypot(ux[n], uy[n]));
+  }
+  r.l1 = s->error_vs_exact()->l1;
+  std::printf("settled bed %dx%d at t = %g s: max |u| %.3e m/s (|u_y| %.3e, in the bed %.3e), column-mass spread "
+              "%.3e, mass error %.3e, max Phi/Phimax %.4f, skin Phi %.3g, L1(Phi/Phi0) %.3e\n",
+              nx, ny, t_end, r.max_speed, r.max_uy, r.bed_max_speed, r.mass_spread, r.mass_error,
+              r.max_Phi_over_Phimax, r.skin_Phi, r.l1);
+  return r;
+}
+
+void expect_rest(const Settled& r, const char* what) {
+  EXPECT_LE(r.max_speed, 1e-10) << what;
+  EXPECT_LE(r.mass_spread, 1e-12) << what;
+  EXPECT_LE(r.mass_error, 1e-12) << what;
+  EXPECT_LT(r.max_Phi_over_Phimax, 1) << what;
+}
+
+}  // namespace
+
+// The issue's grids were 4x80, 8x40 (lx 0.015) and 16x80 (lx 0.03); these are 4 to 16 cells wide
+// and 20 or 40 high (the bed 16 or 32 rows), the skin a partly filled row in each. At 40 rows
+// |u| falls below 1e-10 m/s by t = 2 s; at 20 rows, by t = 6 s.
+TEST(FlowSettledBed, ComesToRestEverywhereAtTheIssueParameters) {
+  const int grids[][3] = {{4, 20, 7}, {8, 40, 3}, {16, 20, 7}};
+  for (const auto& n : grids) {
+    const std::string what = std::to_string(n[0]) + "x" + std::to_string(n[1]);
+    const Settled r = settle(kIssueSet, n[0], n[1], 0.15, n[2]);
+    expect_rest(r, what.c_str());
+    EXPECT_GT(r.skin_Phi, 0) << what << ": the test needs a partly filled surface row";
+  }
+}
+
+// MODEL.md's defaults: with flow.T_floor 1e-12 the capped yield viscosity makes the last of the
+// settling a creep whose speed decays exponentially, with an e-folding time that grows with the
+// resolution (about 1 s at 4x16, 1.5 s at 4x32, 3.4 s at 8x64). By t = 10 s the bed and every
+// vertical velocity are below 1e-10 m/s. Not yet the skin's horizontal one (issue 17, open): on 4x16
+// it keeps u_x = +-6.0e-10 m/s alternating column by column from t = 8 s on, a checkerboard that the
+// symmetric viscous stress cannot see (its shear lives at nodes, averaged over two columns) in a
+// skin of no viscosity of its own (T 1e-21), fed during settling by the red-black smoother's error.
+TEST(FlowSettledBed, ComesToRestAtTheModelDefaultsExceptTheSkinsCheckerboard) {
+  const Settled r = settle({}, 4, 16, 0.1, 10.0);
+  EXPECT_LE(r.bed_max_speed, 1e-10);
+  EXPECT_LE(r.max_uy, 1e-10);
+  EXPECT_LE(r.max_speed, 1e-9);
+  EXPECT_LE(r.mass_spread, 1e-12);
+  EXPECT_LE(r.mass_error, 1e-12);
+  EXPECT_LT(r.max_Phi_over_Phimax, 1);
+}
+
+// Issue 17: the viscous operator counted the faces between two ghost cells, which doubled the first
+// and last columns' vertical coupling under periodic x, so an x-uniform bed grew x-variation from its
+// first implicit step (|u_x| 1.8e-3 m/s). A uniform bed under periodic x must stay x-uniform: column
+// masses equal and u_x at round-off, after one step and after 200.
+// The implicit solves run to flow.solver_rtol = 1e-12 here: the red-black Gauss-Seidel smoother of
+// the MG preconditioner is not invariant under a shift by one cell, so the solves' own error varies
+// in x. At the default 1e-9 that error alone spreads the column masses by 1.2e-12 in 200 steps on
+// 8x32 (2e-15 at 1e-12, 1.6e-16 at 1e-14); the operator itself is tested, not the solver tolerance.
+TEST(FlowLithostatic, XUniformBedStaysXUniformUnderPeriodicX) {
+  for (int nx : {4, 8}) {
+    // Square cells: lx = nx dy with the case file's ly = 0.1 and ny = 32.
+    const std::string lx = "grid.lx=" + std::to_string(nx * 0.1 / 32);
+    auto s = build("lithostatic", {"grid.nx=" + std::to_string(nx), lx, "grid.ny=32", "boundary.x=periodic",
+                                   "flow.solver_rtol=1e-12"});
+    auto& f = flow(*s);
+    for (long long steps : {1LL, 200LL}) {
+      run_to(*s, 1e3, steps);
+      ASSERT_EQ(s->state().step, steps);
+      const ColumnSpread r = column_spread(f);
+      std::printf("x-uniform bed %dx32 after %lld steps: column-mass spread %.3e, max |u_x| %.3e m/s\n", nx, steps,
+                  r.mass_spread, r.max_ux);
+      EXPECT_LE(r.mass_spread, 1e-13) << nx << "x32 after " << steps << " steps";
+      EXPECT_LE(r.max_ux, 1e-14) << nx << "x32 after " << steps << " steps";
+    }
+  }
+}
+

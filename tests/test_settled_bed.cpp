@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "flow_test_util.hpp"
+#include "verify/convergence.hpp"
 
 namespace {
 
@@ -163,3 +164,19 @@ TEST(FlowLithostatic, XUniformBedStaysXUniformUnderPeriodicX) {
   }
 }
 
+// `granflow verify lithostatic` on the settled state (issue 17): the error against the exact column's
+// cell averages, the partly filled surface cell included, converges. Run on the issue's parameters,
+// which settle to 1e-10 m/s within t = 4 s at these grids (the defaults creep for longer; the README
+// lists both). Measured: L1 2.47e-4, 6.21e-5 (order 1.99), Linf 2.5e-3, 1.2e-3.
+TEST(FlowSettledBed, VerifyLithostaticConvergesOnTheSettledState) {
+  gf::VerifyOptions opt;
+  opt.name = "lithostatic";
+  opt.levels = 2;
+  opt.overrides = kIssueSet;
+  for (const char* s : {"time.t_end=4", "grid.ny=20", "grid.lx=0.03"}) opt.overrides.push_back(s);
+  const auto rows = gf::run_convergence(opt);
+  ASSERT_EQ(rows.size(), 2u);
+  std::printf("%s", gf::format_table(opt.name, rows).c_str());
+  EXPECT_EQ(rows[1].nx, 4);  // verify.refine = "y": a column uniform in x keeps its width
+  EXPECT_GE(rows[1].order_l1, 1.5);
+}

@@ -51,6 +51,8 @@ void declare_common(config::Schema& s, const std::string& scene) {
          "granflow run --restart continues from one").min(0.0);
   s.boolean("output.enabled", true, "write snapshots, XDMF, history and checkpoints (false: nothing at all)");
   s.integer("verify.levels", 3, "default number of resolutions for granflow verify").min(2).max(8);
+  s.choice("verify.refine", "xy", {"xy", "y"},
+           "directions granflow verify refines (y: nx stays, for a problem uniform in x)");
 }
 
 Grid grid_from(const config::Params& p) {

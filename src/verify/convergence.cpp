@@ -25,12 +25,13 @@ std::vector<ConvergenceRow> run_convergence(const VerifyOptions& opt) {
   const LoadedCase base = load_case(file, opt.overrides);  // validates once before any work
   const int levels = opt.levels > 0 ? opt.levels : base.params.integer("verify.levels");
   const int nx0 = base.params.integer("grid.nx"), ny0 = base.params.integer("grid.ny");
+  const bool refine_x = base.params.str("verify.refine") == "xy";
   bool self_convergence = false;
   std::vector<ConvergenceRow> rows;
   std::vector<double> previous;  // self-convergence: Phi of the previous (coarser) level
   for (int l = 0; l < levels; ++l) {
     std::vector<std::string> ov = opt.overrides;
-    const int nx = nx0 << l, ny = ny0 > 1 ? ny0 << l : 1;
+    const int nx = refine_x ? nx0 << l : nx0, ny = ny0 > 1 ? ny0 << l : 1;
     ov.push_back("grid.nx=" + std::to_string(nx));
     ov.push_back("grid.ny=" + std::to_string(ny));
     ov.push_back("output.enabled=false");
@@ -50,15 +51,15 @@ std::vector<ConvergenceRow> run_convergence(const VerifyOptions& opt) {
       std::vector<double> phi = interior_to_host(g, scene->state().U, 0);
       ErrorNorms e{std::nan(""), std::nan(""), std::nan("")};
       if (!previous.empty()) {
-        const int cx = g.nx / 2, cy = ny > 1 ? g.ny / 2 : 1, fy = ny > 1 ? 2 : 1;
+        const int fx = refine_x ? 2 : 1, cx = g.nx / fx, cy = ny > 1 ? g.ny / 2 : 1, fy = ny > 1 ? 2 : 1;
         std::vector<double> restricted(previous.size());
         double mean = 0;
         for (int j = 0; j < cy; ++j)
           for (int i = 0; i < cx; ++i) {
             double sum = 0;
             for (int b = 0; b < fy; ++b)
-              for (int a = 0; a < 2; ++a) sum += phi[size_t(fy * j + b) * g.nx + 2 * i + a];
-            restricted[size_t(j) * cx + i] = sum / (2 * fy);
+              for (int a = 0; a < fx; ++a) sum += phi[size_t(fy * j + b) * g.nx + fx * i + a];
+            restricted[size_t(j) * cx + i] = sum / (fx * fy);
             mean += std::abs(previous[size_t(j) * cx + i]);
           }
         mean /= double(previous.size());
@@ -81,7 +82,8 @@ std::vector<ConvergenceRow> run_convergence(const VerifyOptions& opt) {
     r.wall_s = wall;
     r.steps = s.steps;
     if (rows.size() >= (self_convergence ? 2u : 1u))
-      r.order_l1 = std::log(rows.back().l1 / r.l1) / std::log(double(nx) / rows.back().nx);
+      r.order_l1 = std::log(rows.back().l1 / r.l1) /
+                   std::log(refine_x ? double(nx) / rows.back().nx : double(ny) / rows.back().ny);
     rows.push_back(r);
   }
   return rows;

@@ -38,22 +38,26 @@ struct SideRecon {
 //    dilute cell not at all;
 //  - only a cell nearly at rest on B is a resting layer: it fades out over normal speeds relative to
 //    B up to 0.1 sqrt(|g_d| h), so a dilute cell falling onto a bed (impact) keeps the dilute
-//    treatment. rising_only counts only motion against g (for the layer's top, which a resting or
-//    falling layer does not reach).
-KOKKOS_INLINE_FUNCTION Real surface_cell_weight(const CellPrim& C, const CellPrim& B, Real g_d, Real h,
-                                                bool rising_only = false) {
+//    treatment; for the layer's top (which a resting or falling layer does not reach) only motion
+//    against g counts.
+struct SurfaceCellWeights {
+  Real support;  // of its weight (low face)
+  Real top;      // of its layer's top (high face): the speed fade counts only rising motion
+};
+
+KOKKOS_INLINE_FUNCTION SurfaceCellWeights surface_cell_weights(const CellPrim& C, const CellPrim& B, Real g_d, Real h) {
   const Real half_weight_B = Real(0.5) * kmath::fabs(g_d) * B.Phi * h;
-  if (g_d == 0 || !(half_weight_B > 0)) return 0;
+  if (g_d == 0 || !(half_weight_B > 0)) return {Real(0), Real(0)};
   const Real bed_below = clamp(B.p / half_weight_B, Real(0), Real(1));
   const Real u_ref = Real(0.1) * kmath::sqrt(kmath::fabs(g_d) * h);
   const Real du = C.un - B.un;  // relative to the cell it rests on (a drum's bed turns)
-  const Real speed = rising_only ? max2(g_d < 0 ? du : -du, Real(0)) : kmath::fabs(du);
-  const Real at_rest = clamp(1 - speed / u_ref, Real(0), Real(1));
-  return bed_below * at_rest;
+  const Real rising = max2(g_d < 0 ? du : -du, Real(0));
+  return {bed_below * clamp(1 - kmath::fabs(du) / u_ref, Real(0), Real(1)),
+          bed_below * clamp(1 - rising / u_ref, Real(0), Real(1))};
 }
 
 // Effective cell-centre pressure of such a cell: at least half its weight per unit face,
-// max(p, |g_d| Phi h / 2), in the proportion surface_cell_weight. Dense cells continue it: one with
+// max(p, |g_d| Phi h / 2), in the proportion surface_cell_weights. Dense cells continue it: one with
 // p below half its weight (only a top row still being compacted) keeps a support that fades from
 // the same value at Phi0 to none at Phi0 + 0.01 Phi0, so a cell crossing Phi0 (a drum's bed turns
 // its surface cells through it) sees no jump in its support. A settled bed's top row holds p >= its
@@ -62,7 +66,7 @@ KOKKOS_INLINE_FUNCTION Real resting_pressure(const CellPrim& C, const CellPrim& 
   const Real support = max2(Real(0.5) * kmath::fabs(g_d) * C.Phi * h - C.p, Real(0));
   if (!(support > 0)) return C.p;
   const Real dense_fade = clamp(1 - (C.Phi - mat.Phi0) / (Real(0.01) * mat.Phi0), Real(0), Real(1));
-  return C.p + dense_fade * surface_cell_weight(C, B, g_d, h) * support;
+  return C.p + dense_fade * surface_cell_weights(C, B, g_d, h).support * support;
 }
 
 // A dilute layer in a cell of height h under gravity g_d is an isothermal atmosphere of scale height
@@ -108,7 +112,7 @@ KOKKOS_INLINE_FUNCTION SideRecon reconstruct_side(const CellPrim& M, const CellP
     // Dilute cell: its pressure scale height can be far below h (T -> 0 makes it pressureless), so a
     // hydrostatic extrapolation would invent dense face states. Plain MUSCL of Phi, the face pressure
     // from the EOS, and the whole weight Phi_C g_d h as the explicit source (split over the faces).
-    // As a partly filled surface cell (weight sw, surface_cell_weight) its face pressures are its
+    // As a partly filled surface cell (weight sw, surface_cell_weights) its face pressures are its
     // effective pressure -+ half its weight: a resting skin in the discrete balance
     // p_bed - w_bed / 2 = w_skin is an equilibrium with zero mass flux (HLLC at equal pressure and
     // rest). Without it the skin's weight had no support (EOS pressure 0 at T = 0): no discrete
@@ -116,11 +120,10 @@ KOKKOS_INLINE_FUNCTION SideRecon reconstruct_side(const CellPrim& M, const CellP
     // circulated for ever (issue 17). Its high face sees the top of the layer's atmosphere
     // (atmosphere_top_fraction): a cold skin reaches it with nothing, so HLL moves no mass into the
     // empty cell above (the MUSCL value there fed a dust of Phi 1e-6 that fell back at 3e-2 m/s).
-    const CellPrim& below = g_d < 0 ? M : P;
-    const Real sw = surface_cell_weight(C, below, g_d, h);
+    const SurfaceCellWeights w = surface_cell_weights(C, g_d < 0 ? M : P, g_d, h);
+    const Real sw = w.support;
     const bool high_face = s * g_d < 0;
-    const Real sw_top = high_face ? surface_cell_weight(C, below, g_d, h, true) : Real(0);
-    const Real top = 1 - sw_top * (1 - atmosphere_top_fraction(C, g_d, h));
+    const Real top = high_face && w.top > 0 ? 1 - w.top * (1 - atmosphere_top_fraction(C, g_d, h)) : Real(1);
     f.Phi = top * clamp(Phi_lin, Real(0), Real(0.999) * Pm);
     const Real p_eos = pressure(f.Phi, f.T, compress_G(f.Phi, Pm), mat);
     const Real p_rest = max2(C.p, Real(0.5) * kmath::fabs(g_d) * C.Phi * h);

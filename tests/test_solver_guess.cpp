@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "binary_runner.hpp"
+#include "flow_test_util.hpp"
 #include "physics/checkpoint.hpp"
 #include "physics/flow/flow_scene.hpp"
 #include "scenes/registry.hpp"
@@ -68,11 +69,7 @@ TEST(RateExtrapolation, ForgottenHistoryIsNotReadEvenWhenItHeldNaN) {
 
 namespace {
 
-std::unique_ptr<gf::Scene> build_tumbler(std::vector<std::string> sets) {
-  sets.push_back("output.enabled=false");
-  const gf::LoadedCase lc = gf::load_case(std::string(GRANFLOW_SOURCE_DIR) + "/cases/tumbler.toml", sets);
-  return lc.scene->build(lc.params);
-}
+std::unique_ptr<gf::Scene> build_tumbler(const std::vector<std::string>& sets) { return gf::test::build("tumbler", sets); }
 
 std::vector<double> host_state(const gf::Scene& s) {
   auto h = Kokkos::create_mirror_view_and_copy(gf::HostSpace(), s.state().U);

@@ -130,18 +130,12 @@ struct LithostaticProfile {
 // (the free surface) carries nothing: its centre holds half its own weight, p = |g| dy Phi / 2.
 std::vector<Real> discrete_lithostatic_rows(int top_row, Real dy, Real Pm, Real gabs, const Material& mat) {
   std::vector<Real> Phi(top_row + 1), p(top_row + 1);
-  Real p_top = 0;
-  for (int it = 0; it < 200; ++it) {  // contraction, as below
-    const Real next = gabs * dy * Real(0.5) * lithostatic_Phi(p_top, Pm, mat);
-    if (next == p_top) break;
-    p_top = next;
-  }
-  p[top_row] = p_top;
-  Phi[top_row] = lithostatic_Phi(p_top, Pm, mat);
-  for (int j = top_row - 1; j >= 0; --j) {
-    Real pj = p[j + 1] + gabs * dy * Phi[j + 1];
+  for (int j = top_row; j >= 0; --j) {
+    // Above the top row: nothing (p = Phi = 0), which leaves the top row its half weight.
+    const Real p_above = j < top_row ? p[j + 1] : Real(0), Phi_above = j < top_row ? Phi[j + 1] : Real(0);
+    Real pj = p_above + gabs * dy * Phi_above;
     for (int it = 0; it < 200; ++it) {  // contraction: |dPhi/dp| |g| dy / 2 << 1
-      const Real next = p[j + 1] + gabs * dy * Real(0.5) * (Phi[j + 1] + lithostatic_Phi(pj, Pm, mat));
+      const Real next = p_above + gabs * dy * Real(0.5) * (Phi_above + lithostatic_Phi(pj, Pm, mat));
       if (next == pj) break;
       pj = next;
     }

@@ -18,3 +18,20 @@ KOKKOS_INLINE_FUNCTION Real Phi_from_pressure(Real p, Real T, Real Pm, Real Phi0
 }
 
 }  // namespace gf
+
+namespace gf {
+
+// dPhi/dp of Phi_from_pressure at fixed T and Pm (the right derivative at a branch point): the
+// diagonal of the all-speed pressure step's Newton matrix. Positive and non-increasing in p (each
+// branch is concave, and the slope drops where the yield branch takes over), so Phi(p) is concave.
+// At T = 0 and p = 0 it is the yield branch's slope at Phi0 (the pressureless range below Phi0 is the
+// caller's to handle: any Phi up to Phi0 has p = 0 there).
+KOKKOS_INLINE_FUNCTION Real dPhi_dpressure(Real p, Real T, Real Pm, Real Phi0, Real T0) {
+  const Real pp = max2(p, Real(0));
+  const Real dk = T + pp / Pm;
+  if (T > 0 && pp <= Phi0 * dk) return T / (dk * dk);  // kinetic branch, Phi <= Phi0
+  const Real dy = T + T0 + pp / Pm;
+  return (T + T0 * (1 - Phi0 / Pm)) / (dy * dy);
+}
+
+}  // namespace gf

@@ -35,6 +35,8 @@ std::unique_ptr<Scene> build_tumbler(const config::Params& p) {
   f.grid.dx = f.grid.dy = f.grid.dz = L / n;
   f.grid.x0 = f.grid.y0 = -L / 2;
   f.bc.lo[0] = f.bc.hi[0] = f.bc.lo[1] = f.bc.hi[1] = BoundaryKind::Wall;
+  if (f.implicit_pressure)
+    p.fail("flow.pressure", "the implicit pressure step does not cover the drum's cut cells yet (issue 14): use \"explicit\"");
   f.drum = true;
   f.drum_wall = CircleWall{0, 0, R};
   const Real sense = p.str("tumbler.direction") == "clockwise" ? -1 : 1;

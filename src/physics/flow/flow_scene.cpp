@@ -8,6 +8,7 @@
 #include "physics/state_check.hpp"
 #include "core/phase_timer.hpp"
 #include "kernels/temperature_relaxation.hpp"
+#include "physics/flow/flow_allspeed.hpp"
 #include "physics/flow/flow_hyperbolic.hpp"
 #include "physics/flow/flow_viscous.hpp"
 #include "physics/flow/velocity_gradient.hpp"
@@ -36,6 +37,10 @@ FlowScene<kSeg>::FlowScene(const FlowSetup& setup) : setup_(setup) {
   }
   face_flux_ = make_face_flux_arrays<NV, true>("flow_face_flux", g);
   if (setup.viscous) viscous_ = std::make_unique<FlowViscousSolver>(setup, eb_);
+  if (setup.implicit_pressure) {
+    if (setup.drum) throw InputError("flow.pressure = \"implicit\" does not cover the drum's cut cells yet");
+    allspeed_ = std::make_unique<FlowAllSpeedStep<kSeg>>(setup);
+  }
 }
 
 template <bool kSeg>
@@ -165,6 +170,7 @@ void FlowScene<kSeg>::set_covered_primitives() const {
 template <bool kSeg>
 Real FlowScene<kSeg>::stable_dt() const {
   update_primitives();
+  if (allspeed_) return allspeed_->stable_dt(W_);
   const Array4 W = W_;
   const Grid g = state_.grid;
   const Material mat = setup_.material;
@@ -328,6 +334,57 @@ void FlowScene<kSeg>::clamp_small_in_vacuum(const Array4& U) const {
 
 template <bool kSeg>
 void FlowScene<kSeg>::advance(Real dt) {
+  if (allspeed_) advance_implicit_pressure(dt);
+  else advance_hyperbolic(dt);
+  if (setup_.local_sources) {
+    ScopedPhase phase("local_sources");
+    local_sources(dt);
+    fill(state_.U);
+  }
+  state_.time += dt;
+  ++state_.step;
+}
+
+template <bool kSeg>
+void FlowScene<kSeg>::advance_implicit_pressure(Real dt) {
+  FlowAllSpeedStep<kSeg>& as = *allspeed_;
+  const Array4 U = state_.U;
+  {
+    ScopedPhase phase("advection");
+    update_primitives();
+    if (viscous_) as.face_accelerations(W_, W_, wP);  // A^n, for the viscous solve
+    as.advect_momentum(W_, U, dt);
+    if (viscous_) as.add_cell_acceleration(W_, U, dt);
+    fill(U);
+  }
+  if (viscous_) {
+    ScopedPhase phase("implicit_viscous");
+    update_primitives();
+    const auto st = viscous_->solve(U, W_, dt);
+    stats_.viscous_iterations = st.viscous_iterations;
+    stats_.viscous_residual = st.viscous_residual;
+    stats_.conduction_iterations = st.conduction_iterations;
+    stats_.conduction_residual = st.conduction_residual;
+    as.add_cell_acceleration(W_, U, -dt);  // W_ still holds Phi^n: the same cells as before the solve
+    fill(U);
+  }
+  {
+    ScopedPhase phase("implicit_pressure");
+    update_primitives();
+    as.explicit_mass_flux(W_, dt);
+    const PressureStepStats ps = as.solve_pressure(W_, dt);
+    stats_.pressure_newton_iterations = ps.newton_iterations;
+    stats_.pressure_cg_iterations = ps.cg_iterations;
+    stats_.pressure_residual = ps.residual;
+    as.face_accelerations(W_, as.pressure(), 0);  // A^{n+1}
+    as.conservative_update(W_, U, dt);
+    clamp_small_in_vacuum(U);
+    fill(U);
+  }
+}
+
+template <bool kSeg>
+void FlowScene<kSeg>::advance_hyperbolic(Real dt) {
   {
     ScopedPhase phase("hyperbolic");
     auto L = [&](const Array4& U, const Array4& dUdt) { rhs(U, dUdt); };
@@ -348,13 +405,6 @@ void FlowScene<kSeg>::advance(Real dt) {
     stats_.conduction_residual = st.conduction_residual;
     fill(state_.U);
   }
-  if (setup_.local_sources) {
-    ScopedPhase phase("local_sources");
-    local_sources(dt);
-    fill(state_.U);
-  }
-  state_.time += dt;
-  ++state_.step;
 }
 
 template <bool kSeg>
@@ -433,6 +483,7 @@ template <bool kSeg>
 std::vector<std::string> FlowScene<kSeg>::extra_columns() const {
   std::vector<std::string> c = {"viscous_iterations", "viscous_residual", "conduction_iterations",
                                 "conduction_residual"};
+  if (allspeed_) c.insert(c.end(), {"pressure_newton_iterations", "pressure_cg_iterations", "pressure_residual"});
   if constexpr (kSeg) c.push_back("segregation_index");
   return c;
 }
@@ -441,6 +492,9 @@ template <bool kSeg>
 std::vector<double> FlowScene<kSeg>::extra_values() const {
   std::vector<double> v = {double(stats_.viscous_iterations), stats_.viscous_residual,
                            double(stats_.conduction_iterations), stats_.conduction_residual};
+  if (allspeed_)
+    v.insert(v.end(), {double(stats_.pressure_newton_iterations), double(stats_.pressure_cg_iterations),
+                       stats_.pressure_residual});
   if constexpr (kSeg) v.push_back(segregation_index());
   return v;
 }

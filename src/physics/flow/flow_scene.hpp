@@ -16,11 +16,15 @@
 namespace gf {
 
 class FlowViscousSolver;
+template <bool kSeg>
+class FlowAllSpeedStep;
 
 // Per-step solver numbers (for history.csv).
 struct FlowStepStats {
   int viscous_iterations = 0, conduction_iterations = 0;
   double viscous_residual = 0, conduction_residual = 0;
+  int pressure_newton_iterations = 0, pressure_cg_iterations = 0;  // implicit pressure only
+  double pressure_residual = 0;
 };
 
 template <bool kSeg>
@@ -70,6 +74,8 @@ class FlowScene final : public Scene {
   flow::FlowFaceFlux<kSeg> face_flux() const;  // the face-flux functor over the current primitives
   void set_covered_primitives() const;  // covered cells: wall velocity, no material
   void clamp_small_in_vacuum(const Array4& U) const;  // phi into [0, Phi] where Phi < Phi_vacuum
+  void advance_hyperbolic(Real dt);         // explicit pressure: HLLC, SSP-RK2
+  void advance_implicit_pressure(Real dt);  // implicit pressure: flow_allspeed.hpp (with the viscous solve)
 
  private:
   FlowSetup setup_;
@@ -78,6 +84,7 @@ class FlowScene final : public Scene {
   FaceFluxArrays face_flux_;  // each open face's flux and its two hydrostatic corrections
   mutable Array4 W_;
   std::unique_ptr<FlowViscousSolver> viscous_;
+  std::unique_ptr<FlowAllSpeedStep<kSeg>> allspeed_;  // with setup.implicit_pressure
   EBGeometry eb_;
   std::unique_ptr<StateRedistribution> srd_;
   FlowStepStats stats_;

@@ -24,6 +24,9 @@ struct FlowSetup {
   Real cfl = 0.4;
   Limiter limiter = Limiter::MC;
   ViscousStress stress = ViscousStress::Symmetric;
+  // Pressure: explicit in the HLLC flux (acoustic time step), or implicit (the all-speed step of
+  // flow_allspeed.hpp: the step follows the flow).
+  bool implicit_pressure = false;
   bool viscous = true;        // implicit viscous stress and conduction
   bool local_sources = true;  // viscous heating and collisional dissipation of T
   Real Phi_vacuum = 1e-10;    // below: velocity and T are taken as 0, HLL replaces HLLC

@@ -1,0 +1,88 @@
+#pragma once
+// The all-speed pressure step (flow.pressure = "implicit"; ../shared/ALLSPEED.md): the pressure
+// gradient and the pressure-driven mass flux at the end of the step, so the time step follows the
+// material's speed and acceleration, not the packed bed's sound speed.
+//
+// One step n -> n+1 (FlowScene::advance calls the stages in this order):
+//  1. A^n: cell mean of the face accelerations a_f = Phi_f^g g_f - grad_f p^n (kernels/allspeed.hpp).
+//  2. Momentum advected explicitly by the material velocity alone (upwind mass flux, MUSCL velocity),
+//     plus dt A^n, so the viscous solve sees the whole acceleration (Basilisk's centred solver does
+//     the same); after it dt A^n is taken out again: the predicted momentum Phi^n u^v.
+//  3. Pressure: the face mass flux F_f = E_f - dt grad_f p with the explicit part
+//     E_f = Phi_up u^v_f + dt Phi_f^g g_f and Phi^{n+1} = Phi_eos(p^{n+1}; T, c) in every cell gives
+//       Phi_eos(p_i) + sum_f w_f (p_i - p_j) = b_i,   w_f = dt^2 A_f / (V h_f),
+//       b_i = Phi_i^n - (dt / V) sum_f A_f E_f,
+//     a monotone concave diagonal plus a symmetric M-matrix (Casulli and Zanolli's mildly nonlinear
+//     system). Newton from p^n on the diagonal, each step one MG-preconditioned CG solve; p >= 0 is
+//     kept by projection, and a cold cell at p = 0 with room below Phi0 stays pressureless (the EOS
+//     is set-valued there: complementarity). Rows whose diagonal dwarfs their couplings (those
+//     pressureless cells, and cells with T ~ 0 where dPhi/dp ~ 1/T) are solved locally and taken
+//     out of the CG system, which keeps the multigrid's coefficient contrast bounded.
+//  4. Conservative update: Phi, Phi T and phi by the same face fluxes (T and c upwind, phi plus the
+//     Godunov segregation flux), momentum Phi^n u^v + dt A^{n+1}. Phi >= 0 and Phi < Phimax hold
+//     through the EOS inverse, to the Newton tolerance, for any dt: no clipping.
+// Plane walls and periodic boundaries; the drum's cut cells and outflow boundaries are not covered
+// yet (the case builders reject them with flow.pressure = "implicit").
+#include "physics/flow/flow_setup.hpp"
+#include "solvers/cell_operator.hpp"
+#include "solvers/multigrid.hpp"
+#include "solvers/pcg.hpp"
+
+namespace gf {
+
+struct PressureStepStats {
+  int newton_iterations = 0;
+  int cg_iterations = 0;   // summed over the Newton iterations
+  double residual = 0;     // max |mass residual| at the end (volume fraction)
+};
+
+template <bool kSeg>
+class FlowAllSpeedStep {
+ public:
+  // Allocates only (CUDA allows no device lambda in a constructor).
+  explicit FlowAllSpeedStep(const FlowSetup& setup);
+
+  // The stable step: CFL on |u| and the segregation speed, and on the speed the net acceleration A
+  // (from the primitives' pressure) adds within the step. W: primitives with ghosts.
+  Real stable_dt(const Array4& W) const;
+
+  // Stages (see above). W always holds the primitives of U with ghosts filled.
+  void face_accelerations(const Array4& W, const Array4& P, int p_component) const;  // a_f into Ax_, Ay_
+  void add_cell_acceleration(const Array4& W, const Array4& U, Real scale) const;    // U(m) += scale A
+  void advect_momentum(const Array4& W, const Array4& U, Real dt) const;
+  void explicit_mass_flux(const Array4& W, Real dt) const;  // E_f and b
+  PressureStepStats solve_pressure(const Array4& W, Real dt);  // p^{n+1} into pressure()
+  void conservative_update(const Array4& W, const Array4& U, Real dt) const;
+
+  // Parts of the Newton iteration. Public only because they launch kernels (CUDA: no device lambda
+  // in a private member function). Not for callers.
+  struct NewtonResidual {
+    double max_residual;  // over cells not pressureless
+    double min_pressureless_Phi;  // the smallest Phi a pressureless cell is left with
+  };
+  NewtonResidual newton_residual(const Array4& W) const;
+  void assemble_newton_system() const;
+  void newton_update(const Array3& dp) const;
+  void fill_pressure_ghosts() const;
+
+  const Array4& pressure() const { return P_; }  // (1, nk, nj, ni), ghosts filled
+
+ private:
+  FlowSetup setup_;
+  Array4 P_;                // pressure unknown
+  Array3 Ax_, Ay_;          // face accelerations (low face of each cell)
+  Array3 Ex_, Ey_;          // explicit mass flux parts
+  Array4 Gx_, Gy_;          // advective momentum fluxes (2 components)
+  Array3 b_, r_, a_, dp_;   // Newton: rhs b, residual, dPhi/dp, correction
+  IArray3 local_;           // 0: row in the CG system; 1: stiff, solved locally; 2: pressureless
+  Array3 x_, rhs_;          // CG correction and its right-hand side
+  Real wx_ = 0, wy_ = 0;    // face couplings dt^2 / h^2 of this step
+  mutable CellOperator op_;
+  Multigrid mg_;
+  PcgWorkspace ws_;
+};
+
+extern template class FlowAllSpeedStep<false>;
+extern template class FlowAllSpeedStep<true>;
+
+}  // namespace gf

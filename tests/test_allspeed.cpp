@@ -125,10 +125,7 @@ TEST(AllSpeedLithostatic, RestsAtAHundredTimesTheExplicitStep) {
   for (size_t i = 0; i < Phi.size(); ++i) dPhi = std::fmax(dPhi, std::fabs(Phi[i] - Phi0[i]));
   std::printf("implicit lithostatic at dt = %.3e s (100x explicit): max |u| %.2e m/s, max |dPhi| %.2e over 1000 steps\n",
               dt, umax, dPhi);
-  // Issue 14 asks 1e-12 m/s; measured 1.2e-11: round-off grows about 100x a step over the first
-  // steps (1e-20, 1e-16, 2e-14 m/s) and saturates near 1e-11, with T of the pressureless top row
-  // (Phi0, the branch point of the EOS) leaving 0. Held here to issue 17's rest bound until found.
-  EXPECT_LE(umax, 1e-10);
+  EXPECT_LE(umax, 1e-12);
   EXPECT_LE(dPhi, 1e-12);
 }
 

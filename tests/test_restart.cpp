@@ -196,3 +196,29 @@ TEST_F(RestartTest, OutputOffWritesNoCheckpointEvenWithAnInterval) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(!fs::exists(out) || fs::is_empty(out)) << "files written with output off";
 }
+
+// The implicit pressure step carries its pressure between steps (flow_allspeed.hpp): the checkpoint
+// holds it, and a split run of a settling bed is bitwise the unbroken one.
+TEST_F(RestartTest, ImplicitPressureSplitRunIsBitwiseIdenticalToUnbrokenRun) {
+  const std::string c = std::string(GRANFLOW_SOURCE_DIR) + "/cases/lithostatic.toml";
+  const std::vector<std::string> common = {"--set", "flow.pressure=implicit", "--set", "output.interval=0.1"};
+  auto args = [&](std::vector<std::string> a) {
+    a.insert(a.end(), common.begin(), common.end());
+    return a;
+  };
+  const fs::path full = dir_ / "full", split = dir_ / "split";
+  RunResult r = run_granflow(args({"run", c, "--out", full.string(), "--set", "time.t_end=0.4"}), dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run_granflow(args({"run", c, "--out", split.string(), "--set", "time.t_end=0.2"}), dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string checkpoint = (split / "lithostatic_checkpoint.h5").string();
+  r = run_granflow({"run", "--restart", checkpoint, "--set", "time.t_end=0.4"}, dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const gf::Checkpoint a = gf::read_checkpoint((full / "lithostatic_checkpoint.h5").string());
+  const gf::Checkpoint b = gf::read_checkpoint(checkpoint);
+  EXPECT_EQ(a.step, b.step);
+  ASSERT_EQ(a.conserved.size(), b.conserved.size());
+  for (size_t n = 0; n < a.conserved.size(); ++n)
+    EXPECT_TRUE(bitwise_equal(a.conserved[n].data, b.conserved[n].data)) << a.conserved[n].name;
+  EXPECT_EQ(history_without_wall(full / "history.csv"), history_without_wall(split / "history.csv"));
+}

@@ -12,6 +12,7 @@
 #include "kernels/segregation.hpp"
 #include "mesh/boundary.hpp"
 #include "physics/flow/flow_layout.hpp"
+#include "physics/state_check.hpp"
 #include "solvers/vector_ops.hpp"
 
 namespace gf {
@@ -79,11 +80,12 @@ KOKKOS_INLINE_FUNCTION void cell_acceleration(const Array4& W, const Array3& Ax,
 // A row whose dPhi/dp exceeds its couplings by this factor is solved on its own (its neighbours'
 // corrections change its own by less than 1/kStiffRow of theirs).
 constexpr Real kStiffRow = 1e12;
+constexpr Real kRoundOff = 2.220446049250313e-16;  // double's epsilon
 
 MirrorParity scalar_parity() {
   MirrorParity m;
-  m.nvar = 1;
-  for (auto& d : m.sign) d[0] = 1;
+  m.nvar = 2;
+  for (auto& d : m.sign) d[0] = d[1] = 1;
   return m;
 }
 
@@ -97,13 +99,13 @@ FlowAllSpeedStep<kSeg>::FlowAllSpeedStep(const FlowSetup& setup) : setup_(setup)
     if (setup.bc.lo[d] == BoundaryKind::Outflow || setup.bc.hi[d] == BoundaryKind::Outflow)
       throw InputError("flow.pressure = \"implicit\" does not support outflow boundaries yet");
   const int nk = g.nk(), nj = g.nj(), ni = g.ni();
-  P_ = Array4("allspeed_p", 1, nk, nj, ni);
+  P_ = Array4("allspeed_p", 2, nk, nj, ni);
   Ax_ = Array3("allspeed_ax", nk, nj, ni);
   Ay_ = Array3("allspeed_ay", nk, nj, ni);
   Ex_ = Array3("allspeed_ex", nk, nj, ni);
   Ey_ = Array3("allspeed_ey", nk, nj, ni);
-  Gx_ = Array4("allspeed_gx", 3, nk, nj, ni);
-  Gy_ = Array4("allspeed_gy", 3, nk, nj, ni);
+  Gx_ = Array4("allspeed_gx", 5, nk, nj, ni);
+  Gy_ = Array4("allspeed_gy", 5, nk, nj, ni);
   b_ = Array3("allspeed_b", nk, nj, ni);
   r_ = Array3("allspeed_r", nk, nj, ni);
   a_ = Array3("allspeed_a", nk, nj, ni);
@@ -132,18 +134,22 @@ Real FlowAllSpeedStep<kSeg>::stable_dt(const Array4& W) const {
                    (g.ny > 1 ? (kmath::fabs(W(wUy, k, j, i)) + q) / g.dy : Real(0));
     // A dilute cell may end pressureless, and then only its own content and the pressure of the
     // cell it rests on hold against gravity's explicit part (at most 2 |g_d| Phi dt^2 / h,
-    // kernels/allspeed.hpp). With nothing dense below it (along g's main axis) that is free fall.
-    // A dense cell, and a dilute one on a dense cell (a surface skin), is held by pressure: its net
-    // acceleration counts (0 at rest, so a resting bed's step is unlimited).
+    // kernels/allspeed.hpp). With nothing dense below it (along g's main axis) that is free fall,
+    // limited by its gravity drain 2 |g|. On a dense cell (a surface skin) it is held by pressure,
+    // but can still fall as a free layer within a step: the free-fall time of a cell, |g| (steps
+    // of seconds at a resting surface made the skin and its dust burst at 0.1 m/s). A dense cell
+    // is held by its pressure: its net acceleration counts (0 at rest, so a resting bed's step is
+    // unlimited).
     const bool along_x = kmath::fabs(gx) > kmath::fabs(gy);
     const Real g_main = along_x ? gx : gy;
     const int below = g_main < 0 ? -1 : 1;
     const Real Phi_below = along_x ? W(wPhi, k, j, i + below) : W(wPhi, k, j + below, i);
-    const bool dilute = Phi < Phi0 && !(g_main != 0 && Phi_below >= Phi0);
+    const bool dilute = Phi < Phi0;
+    const Real fall = g_main != 0 && Phi_below >= Phi0 ? Real(1) : Real(2);
     Real ax, ay;
     cell_acceleration(W, Ax, Ay, k, j, i, ax, ay);
-    ax = dilute ? 2 * kmath::fabs(gx) : kmath::fabs(ax) / Phi;
-    ay = dilute ? 2 * kmath::fabs(gy) : kmath::fabs(ay) / Phi;
+    ax = dilute ? fall * kmath::fabs(gx) : kmath::fabs(ax) / Phi;
+    ay = dilute ? fall * kmath::fabs(gy) : kmath::fabs(ay) / Phi;
     const Real a = (g.nx > 1 ? ax / g.dx : Real(0)) + (g.ny > 1 ? ay / g.dy : Real(0));
     r = max2(r, Real(0.5) * (s + kmath::sqrt(s * s + 4 * cfl * a)));
   }, Kokkos::Max<Real>(rate));
@@ -182,47 +188,6 @@ void FlowAllSpeedStep<kSeg>::add_cell_acceleration(const Array4& W, const Array4
 }
 
 template <bool kSeg>
-void FlowAllSpeedStep<kSeg>::advect_momentum(const Array4& W, const Array4& U, const Real dt) const {
-  const Grid g = setup_.grid;
-  const PlaneFaces pf = plane_faces(setup_);
-  const Limiter lim = setup_.limiter;
-  const Array4 Gx = Gx_, Gy = Gy_;
-  // Face flux of momentum: the upwind mass flux by the face-mean velocity, times the upwind side's
-  // MUSCL velocity.
-  par_for("allspeed_momentum_flux_x", face_box(g, 0), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    if (pf.wall_face(0, j, i)) {
-      Gx(0, k, j, i) = Gx(1, k, j, i) = 0;
-      return;
-    }
-    const Real uf = Real(0.5) * (W(wUx, k, j, i - 1) + W(wUx, k, j, i));
-    const Real m = upwind_mass_flux(W(wPhi, k, j, i - 1), W(wPhi, k, j, i), uf);
-    for (int c = 0; c < 2; ++c) {
-      const int v = wUx + c;
-      const FaceStates s = muscl_face(W(v, k, j, i - 2), W(v, k, j, i - 1), W(v, k, j, i), W(v, k, j, i + 1), lim);
-      Gx(c, k, j, i) = m * (uf >= 0 ? s.left : s.right);
-    }
-  });
-  par_for("allspeed_momentum_flux_y", face_box(g, 1), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    if (pf.wall_face(1, j, i)) {
-      Gy(0, k, j, i) = Gy(1, k, j, i) = 0;
-      return;
-    }
-    const Real uf = Real(0.5) * (W(wUy, k, j - 1, i) + W(wUy, k, j, i));
-    const Real m = upwind_mass_flux(W(wPhi, k, j - 1, i), W(wPhi, k, j, i), uf);
-    for (int c = 0; c < 2; ++c) {
-      const int v = wUx + c;
-      const FaceStates s = muscl_face(W(v, k, j - 2, i), W(v, k, j - 1, i), W(v, k, j, i), W(v, k, j + 1, i), lim);
-      Gy(c, k, j, i) = m * (uf >= 0 ? s.left : s.right);
-    }
-  });
-  const Real cx = dt / g.dx, cy = dt / g.dy;
-  par_for("allspeed_advect_momentum", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    for (int c = 0; c < 2; ++c)
-      U(kMx + c, k, j, i) -= cx * (Gx(c, k, j, i + 1) - Gx(c, k, j, i)) + cy * (Gy(c, k, j + 1, i) - Gy(c, k, j, i));
-  });
-}
-
-template <bool kSeg>
 void FlowAllSpeedStep<kSeg>::explicit_mass_flux(const Array4& W, const Real dt) const {
   const Grid g = setup_.grid;
   const PlaneFaces pf = plane_faces(setup_);
@@ -253,15 +218,37 @@ void FlowAllSpeedStep<kSeg>::explicit_mass_flux(const Array4& W, const Real dt) 
 }
 
 template <bool kSeg>
+void FlowAllSpeedStep<kSeg>::prepare_pressure(const Array4& W) const {
+  const Array4 P = P_;
+  const Material mat = setup_.material;
+  const bool known = pressure_known_;
+  par_for("allspeed_prepare_pressure", setup_.grid.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    const Real T = W(wT, k, j, i);
+    if (!known) {
+      P(0, k, j, i) = W(wP, k, j, i);
+    } else if (T != P(1, k, j, i)) {
+      const Real Phi = W(wPhi, k, j, i);
+      const Real G = compress_G(Phi, phimax(W(wC, k, j, i), mat.packing));
+      P(0, k, j, i) = max2(P(0, k, j, i) + Phi * G * (T - P(1, k, j, i)), Real(0));
+    }
+    P(1, k, j, i) = T;
+  });
+  pressure_known_ = true;
+  fill_pressure_ghosts();
+}
+
+template <bool kSeg>
 void FlowAllSpeedStep<kSeg>::fill_pressure_ghosts() const {
   fill_ghosts(setup_.grid, setup_.bc, scalar_parity(), P_);
 }
 
 // r = b - Phi_eos(p) - T p over the interior; a = dPhi/dp; local rows and their own corrections.
-// Returns max |r| over the cells that are not pressureless, and the smallest Phi a pressureless
-// cell keeps (negative: the step empties it, no pressure can help).
+// Returns the largest |r| relative to its cell's tolerance over the cells that are not
+// pressureless (converged: <= 1), and the smallest Phi a pressureless cell keeps (negative: the
+// step empties it, no pressure can help).
 template <bool kSeg>
-typename FlowAllSpeedStep<kSeg>::NewtonResidual FlowAllSpeedStep<kSeg>::newton_residual(const Array4& W) const {
+typename FlowAllSpeedStep<kSeg>::NewtonResidual FlowAllSpeedStep<kSeg>::newton_residual(const Array4& W,
+                                                                                        const Real p_scale) const {
   const Grid g = setup_.grid;
   const PlaneFaces pf = plane_faces(setup_);
   const Material mat = setup_.material;
@@ -272,7 +259,7 @@ typename FlowAllSpeedStep<kSeg>::NewtonResidual FlowAllSpeedStep<kSeg>::newton_r
   Real rmax = 0;
   par_reduce("allspeed_newton_residual", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i, Real& acc) {
     const Real p = P(0, k, j, i);
-    Real Tp = 0, wsum = 0;
+    Real Tp = 0, wsum = 0, wTp_abs = 0;
     for (int d = 0; d < 2; ++d)
       for (int s = -1; s <= 1; s += 2) {
         int jn, in;
@@ -280,6 +267,7 @@ typename FlowAllSpeedStep<kSeg>::NewtonResidual FlowAllSpeedStep<kSeg>::newton_r
         const Real w = d == 0 ? wx : wy;
         wsum += w;
         Tp += w * (p - P(0, k, jn, in));
+        wTp_abs += w * (kmath::fabs(p) + kmath::fabs(P(0, k, jn, in)));
       }
     const Real T = W(wT, k, j, i);
     const Real Pm = phimax(W(wC, k, j, i), mat.packing);
@@ -292,14 +280,20 @@ typename FlowAllSpeedStep<kSeg>::NewtonResidual FlowAllSpeedStep<kSeg>::newton_r
       local(k, j, i) = 2;
       return;
     }
-    const Real res = avail - Phi_from_pressure(p, T, Pm, mat.Phi0, mat.T0, avail);
+    const Real Phi = Phi_from_pressure(p, T, Pm, mat.Phi0, mat.T0, avail);
+    const Real res = avail - Phi;
     const Real dPdp = dPhi_dpressure(p, T, Pm, mat.Phi0, mat.T0);
     r(k, j, i) = res;
     a(k, j, i) = dPdp;
     const bool stiff = dPdp > kStiffRow * wsum;
     local(k, j, i) = stiff ? 1 : 0;
     dp(k, j, i) = stiff ? res / (dPdp + wsum) : Real(0);
-    acc = max2(acc, kmath::fabs(res));
+    // Tolerance: the round-off of the residual's own terms, or a pressure error of 1e-15 of the
+    // largest pressure, whichever is larger. A tolerance on Phi alone left pressure errors of
+    // r / (dPhi/dp), 50x larger in a packed bed, which kicked a resting bed to 1e-11 m/s.
+    const Real round = 4 * kRoundOff * (kmath::fabs(b(k, j, i)) + Phi + wTp_abs);
+    const Real tol = round + Real(1e-15) * p_scale * (dPdp + wsum);
+    acc = max2(acc, kmath::fabs(res) / tol);
   }, Kokkos::Max<Real>(rmax));
   Real min_free = 1e30;
   par_reduce("allspeed_pressureless_min", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i, Real& acc) {
@@ -368,31 +362,33 @@ PressureStepStats FlowAllSpeedStep<kSeg>::solve_pressure(const Array4& W, const 
   const Grid& g = setup_.grid;
   wx_ = dt * dt / (g.dx * g.dx);
   wy_ = dt * dt / (g.dy * g.dy);
-  Kokkos::deep_copy(component(P_, 0), component(W, wP));
+  prepare_pressure(W);  // p^n for the T the solve sees
   const Array4 P = P_;
   Real pmax = 0;
   par_reduce("allspeed_pmax", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i, Real& m) {
     m = max2(m, P(0, k, j, i));
   }, Kokkos::Max<Real>(pmax));
   // Round-off of b - Phi(p) - T p is that of its largest terms, Phi ~ 1 and the couplings ~ 4 w p.
+  // Mass tolerance of a pressureless cell's Phi (the round-off of its largest terms, Phi ~ 1 and the
+  // couplings ~ 4 w p); the Newton iteration has its own per cell (newton_residual).
   const double tol = 1e-14 * (1 + 4 * std::fmax(wx_, wy_) * pmax);
   SolveControls ctl;
-  ctl.rtol = 1e-6;  // inexact Newton: each direction to 1e-6, the mass residual to tol
-  ctl.atol = 0.1 * tol;
+  ctl.rtol = 1e-6;  // inexact Newton: each direction to 1e-6, the residual to its tolerance
+  ctl.atol = 1e-3 * kRoundOff;
   ctl.max_iterations = setup_.solver_max_iterations;
   PressureStepStats st;
   const int max_newton = 50;
   NewtonResidual res{};
   for (int it = 0;; ++it) {
-    res = newton_residual(W);
+    res = newton_residual(W, pmax);
     st.residual = res.max_residual;
     if (!std::isfinite(res.max_residual))
       throw NumericalError("implicit pressure step: the mass residual is not finite");
-    if (res.max_residual <= tol) break;
+    if (res.max_residual <= 1) break;
     if (it == max_newton)
       throw NumericalError("implicit pressure step: Newton did not converge in " + std::to_string(max_newton) +
-                           " iterations (mass residual " + io::format_double(res.max_residual) + ", tolerance " +
-                           io::format_double(tol) + ")");
+                           " iterations (mass residual " + io::format_double(res.max_residual) +
+                           " times its tolerance)");
     assemble_newton_system();
     mg_.setup(op_);
     set_zero(g.interior(), x_);
@@ -405,10 +401,30 @@ PressureStepStats FlowAllSpeedStep<kSeg>::solve_pressure(const Array4& W, const 
     fill_pressure_ghosts();
     ++st.newton_iterations;
   }
-  if (res.min_pressureless_Phi < -tol)
+  if (res.min_pressureless_Phi < -tol) {
+    const IArray3 local = local_;
+    const Array3 r = r_, b = b_;
+    const auto cell = first_cell_where("allspeed_emptied_cell", g, KOKKOS_LAMBDA(const int k, const int j, const int i) {
+      return local(k, j, i) == 2 && r(k, j, i) < -tol;
+    });
+    std::string where;
+    if (cell) {
+      const int jj = cell->j + g.ng, ii = cell->i + g.ng;
+      auto at = [&](const Array4& v, int c) {
+        Real x;
+        Kokkos::deep_copy(x, Kokkos::subview(v, c, 0, jj, ii));
+        return x;
+      };
+      Real bv;
+      Kokkos::deep_copy(bv, Kokkos::subview(b, 0, jj, ii));
+      where = " in cell i = " + std::to_string(cell->i) + ", j = " + std::to_string(cell->j) + " (Phi = " +
+              io::format_double(at(W, wPhi)) + ", u = " + io::format_double(at(W, wUx)) + ", " +
+              io::format_double(at(W, wUy)) + ", after the explicit fluxes " + io::format_double(bv) + ")";
+    }
     throw NumericalError("implicit pressure step: a cell would end with Phi = " +
-                         io::format_double(res.min_pressureless_Phi) +
-                         " (its explicit outflow exceeds its content; no pressure can refill it): step too large");
+                         io::format_double(res.min_pressureless_Phi) + where +
+                         ": its explicit outflow exceeds its content and no pressure can refill it (step too large)");
+  }
   fill_pressure_ghosts();
   return st;
 }
@@ -420,18 +436,29 @@ void FlowAllSpeedStep<kSeg>::conservative_update(const Array4& W, const Array4& 
   const Array4 P = P_, Gx = Gx_, Gy = Gy_;
   const Array3 Ex = Ex_, Ey = Ey_, Ax = Ax_, Ay = Ay_;
   const Real S0 = setup_.S0, gx = setup_.gravity[0], gy = setup_.gravity[1], vac = setup_.Phi_vacuum;
-  // Face fluxes of Phi, Phi T (T upwind) and phi (c upwind plus segregation) through the low face
-  // of (k, j, i) in direction d, from the left cell L to (k, j, i).
+  const Limiter lim = setup_.limiter;
+  // Face fluxes of Phi, Phi T (T upwind), phi (c upwind plus segregation) and momentum (the upwind
+  // side's MUSCL velocity) through the low face of (k, j, i) in direction d, from the left cell L
+  // to (k, j, i). Momentum rides on the same mass flux as Phi: a cell that fills takes the
+  // velocity of what flows in (advected by the predicted flux instead, the momentum reaching a
+  // nearly empty cell did not match its mass, and dust above a bed shot up at metres per second).
   const auto face = KOKKOS_LAMBDA(const Array4& G, const Array3& E, const int d, const Real gd, const Real h,
                                   const int k, const int j, const int i) {
     if (pf.wall_face(d, j, i)) {
-      G(0, k, j, i) = G(1, k, j, i) = G(2, k, j, i) = 0;
+      for (int c = 0; c < 5; ++c) G(c, k, j, i) = 0;
       return;
     }
     const int jl = d == 0 ? j : j - 1, il = d == 0 ? i - 1 : i;
+    const int jll = d == 0 ? j : j - 2, ill = d == 0 ? i - 2 : i;
+    const int jr = d == 0 ? j : j + 1, ir = d == 0 ? i + 1 : i;
     const Real F = E(k, j, i) - dt * (P(0, k, j, i) - P(0, k, jl, il)) / h;
     G(0, k, j, i) = F;
     G(1, k, j, i) = F * (F >= 0 ? W(wT, k, jl, il) : W(wT, k, j, i));
+    for (int c = 0; c < 2; ++c) {
+      const int v = wUx + c;
+      const FaceStates s = muscl_face(W(v, k, jll, ill), W(v, k, jl, il), W(v, k, j, i), W(v, k, jr, ir), lim);
+      G(3 + c, k, j, i) = F * (F >= 0 ? s.left : s.right);
+    }
     if (kSeg) {  // not if constexpr: CUDA rejects a capture first made inside one
       const Real Phi_f = min2(W(wPhi, k, jl, il), W(wPhi, k, j, i));
       const Real q_n = segregation_q_n(S0, min2(W(wT, k, jl, il), W(wT, k, j, i)), gd);
@@ -448,8 +475,8 @@ void FlowAllSpeedStep<kSeg>::conservative_update(const Array4& W, const Array4& 
   });
   const Real cx = dt / g.dx, cy = dt / g.dy;
   par_for("allspeed_conservative_update", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    Real d[3];
-    for (int c = 0; c < 3; ++c)
+    Real d[5];
+    for (int c = 0; c < 5; ++c)
       d[c] = cx * (Gx(c, k, j, i + 1) - Gx(c, k, j, i)) + cy * (Gy(c, k, j + 1, i) - Gy(c, k, j, i));
     const Real Phi = U(kPhi, k, j, i) - d[0];
     U(kPhi, k, j, i) = Phi;
@@ -458,8 +485,8 @@ void FlowAllSpeedStep<kSeg>::conservative_update(const Array4& W, const Array4& 
     if constexpr (kSeg) U(kSmall, k, j, i) -= d[2];
     Real ax, ay;
     cell_acceleration(W, Ax, Ay, k, j, i, ax, ay);  // shares by Phi^n, as in the predictor
-    U(kMx, k, j, i) = filled ? U(kMx, k, j, i) + dt * ax : Real(0);
-    U(kMy, k, j, i) = filled ? U(kMy, k, j, i) + dt * ay : Real(0);
+    U(kMx, k, j, i) = filled ? U(kMx, k, j, i) - d[3] + dt * ax : Real(0);
+    U(kMy, k, j, i) = filled ? U(kMy, k, j, i) - d[4] + dt * ay : Real(0);
   });
 }
 

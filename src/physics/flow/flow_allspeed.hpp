@@ -4,10 +4,10 @@
 // material's speed and acceleration, not the packed bed's sound speed.
 //
 // One step n -> n+1 (FlowScene::advance calls the stages in this order):
-//  1. A^n: cell mean of the face accelerations a_f = Phi_f^g g_f - grad_f p^n (kernels/allspeed.hpp).
-//  2. Momentum advected explicitly by the material velocity alone (upwind mass flux, MUSCL velocity),
-//     plus dt A^n, so the viscous solve sees the whole acceleration (Basilisk's centred solver does
-//     the same); after it dt A^n is taken out again: the predicted momentum Phi^n u^v.
+//  1. A^n: the face accelerations a_f = Phi_f^g g_f - grad_f p^n (kernels/allspeed.hpp), each
+//     face's impulse shared by its two cells in proportion to their mass.
+//  2. The viscous solve on u^n + dt A^n / Phi (it sees the whole acceleration; Basilisk's centred
+//     solver does the same), after which dt A^n is taken out again: the predicted velocity u^v.
 //  3. Pressure: the face mass flux F_f = E_f - dt grad_f p with the explicit part
 //     E_f = Phi_up u^v_f + dt Phi_f^g g_f and Phi^{n+1} = Phi_eos(p^{n+1}; T, c) in every cell gives
 //       Phi_eos(p_i) + sum_f w_f (p_i - p_j) = b_i,   w_f = dt^2 A_f / (V h_f),
@@ -18,9 +18,10 @@
 //     is set-valued there: complementarity). Rows whose diagonal dwarfs their couplings (those
 //     pressureless cells, and cells with T ~ 0 where dPhi/dp ~ 1/T) are solved locally and taken
 //     out of the CG system, which keeps the multigrid's coefficient contrast bounded.
-//  4. Conservative update: Phi, Phi T and phi by the same face fluxes (T and c upwind, phi plus the
-//     Godunov segregation flux), momentum Phi^n u^v + dt A^{n+1}. Phi >= 0 and Phi < Phimax hold
-//     through the EOS inverse, to the Newton tolerance, for any dt: no clipping.
+//  4. Conservative update: Phi, Phi T, phi and the momentum by the same face fluxes F (T, c and the
+//     MUSCL velocity upwind; phi plus the Godunov segregation flux), the momentum plus dt A^{n+1}.
+//     Phi >= 0 and Phi < Phimax hold through the EOS inverse, to the Newton tolerance, for any dt:
+//     no clipping.
 // Plane walls and periodic boundaries; the drum's cut cells and outflow boundaries are not covered
 // yet (the case builders reject them with flow.pressure = "implicit").
 #include "physics/flow/flow_setup.hpp"
@@ -33,7 +34,7 @@ namespace gf {
 struct PressureStepStats {
   int newton_iterations = 0;
   int cg_iterations = 0;   // summed over the Newton iterations
-  double residual = 0;     // max |mass residual| at the end (volume fraction)
+  double residual = 0;     // max |mass residual| / its tolerance at the end (<= 1)
 };
 
 template <bool kSeg>
@@ -49,7 +50,6 @@ class FlowAllSpeedStep {
   // Stages (see above). W always holds the primitives of U with ghosts filled.
   void face_accelerations(const Array4& W, const Array4& P, int p_component) const;  // a_f into Ax_, Ay_
   void add_cell_acceleration(const Array4& W, const Array4& U, Real scale) const;    // U(m) += scale A
-  void advect_momentum(const Array4& W, const Array4& U, Real dt) const;
   void explicit_mass_flux(const Array4& W, Real dt) const;  // E_f and b
   PressureStepStats solve_pressure(const Array4& W, Real dt);  // p^{n+1} into pressure()
   void conservative_update(const Array4& W, const Array4& U, Real dt) const;
@@ -57,22 +57,32 @@ class FlowAllSpeedStep {
   // Parts of the Newton iteration. Public only because they launch kernels (CUDA: no device lambda
   // in a private member function). Not for callers.
   struct NewtonResidual {
-    double max_residual;  // over cells not pressureless
+    double max_residual;  // max |r| / tolerance over cells not pressureless (converged: <= 1)
     double min_pressureless_Phi;  // the smallest Phi a pressureless cell is left with
   };
-  NewtonResidual newton_residual(const Array4& W) const;
+  NewtonResidual newton_residual(const Array4& W, Real p_scale) const;
   void assemble_newton_system() const;
   void newton_update(const Array3& dp) const;
   void fill_pressure_ghosts() const;
 
-  const Array4& pressure() const { return P_; }  // (1, nk, nj, ni), ghosts filled
+  // The pressure carried from step to step: the Newton solution, not the EOS of the conserved Phi
+  // (whose round-off, times dp/dPhi ~ 60 in a packed bed, stirred a resting bed at 1e-12 m/s).
+  // Between solves only T changes (Phi moves in the pressure step alone), so prepare_pressure adds
+  // the kinetic part's change Phi G (T - T_last) to it. Unknown (at the start, after a roll-back)
+  // it is the EOS of the state. Component 0 pressure, 1 the T it was made for.
+  void prepare_pressure(const Array4& W) const;
+  void forget_pressure() { pressure_known_ = false; }
+  bool pressure_known() const { return pressure_known_; }
+  void set_pressure_known() { pressure_known_ = true; }
+  const Array4& pressure() const { return P_; }  // (2, nk, nj, ni): p (ghosts filled), T_last
 
  private:
   FlowSetup setup_;
-  Array4 P_;                // pressure unknown
+  Array4 P_;                // pressure unknown and the T it holds (prepare_pressure)
+  mutable bool pressure_known_ = false;
   Array3 Ax_, Ay_;          // face accelerations (low face of each cell)
   Array3 Ex_, Ey_;          // explicit mass flux parts
-  Array4 Gx_, Gy_;          // advective momentum fluxes (2 components)
+  Array4 Gx_, Gy_;          // face fluxes of Phi, Phi T, phi, Phi u_x, Phi u_y
   Array3 b_, r_, a_, dp_;   // Newton: rhs b, residual, dPhi/dp, correction
   IArray3 local_;           // 0: row in the CG system; 1: stiff, solved locally; 2: pressureless
   Array3 x_, rhs_;          // CG correction and its right-hand side

@@ -67,11 +67,13 @@ void FlowScene<kSeg>::set_primitives(const Array4& Win) {
     });
   }
   fill(state_.U);
+  if (allspeed_) allspeed_->forget_pressure();
 }
 
 template <bool kSeg>
 void FlowScene<kSeg>::refresh_ghosts() {
   fill(state_.U);
+  if (allspeed_) allspeed_->forget_pressure();
   if (viscous_) {
     viscous_->velocity_rates().forget();
     viscous_->temperature_rates().forget();
@@ -123,6 +125,15 @@ void load_rates(const Grid& g, const std::string& name, const SolverMemory& m, R
 template <bool kSeg>
 SolverMemory FlowScene<kSeg>::solver_memory() const {
   SolverMemory m;
+  if (allspeed_ && allspeed_->pressure_known()) {  // the carried pressure and the T it holds
+    const Array4 P = allspeed_->pressure();
+    io::FieldData f{"implicit_pressure", 2, {}};
+    for (int c = 0; c < 2; ++c) {
+      const std::vector<double> v = interior_to_host(state_.grid, P, c);
+      f.data.insert(f.data.end(), v.begin(), v.end());
+    }
+    m.fields.push_back(std::move(f));
+  }
   if (viscous_ && setup_.extrapolate_guess) {
     save_rates(state_.grid, "viscous", viscous_->velocity_rates(), m);
     save_rates(state_.grid, "conduction", viscous_->temperature_rates(), m);
@@ -132,6 +143,19 @@ SolverMemory FlowScene<kSeg>::solver_memory() const {
 
 template <bool kSeg>
 void FlowScene<kSeg>::restore_solver_memory(const SolverMemory& m) {
+  if (allspeed_) {
+    for (const io::FieldData& f : m.fields) {
+      if (f.name != "implicit_pressure") continue;
+      const size_t cells = size_t(state_.grid.cells());
+      if (f.ncomp != 2 || f.data.size() != 2 * cells)
+        throw InputError("solver memory: field 'implicit_pressure' of the wrong size");
+      for (int c = 0; c < 2; ++c)
+        host_to_interior(state_.grid, std::vector<double>(f.data.begin() + c * cells, f.data.begin() + (c + 1) * cells),
+                         allspeed_->pressure(), c);
+      allspeed_->fill_pressure_ghosts();
+      allspeed_->set_pressure_known();
+    }
+  }
   if (!viscous_ || !setup_.extrapolate_guess || (m.fields.empty() && m.numbers.empty())) return;
   load_rates(state_.grid, "viscous", m, viscous_->velocity_rates());
   load_rates(state_.grid, "conduction", m, viscous_->temperature_rates());
@@ -349,16 +373,13 @@ template <bool kSeg>
 void FlowScene<kSeg>::advance_implicit_pressure(Real dt) {
   FlowAllSpeedStep<kSeg>& as = *allspeed_;
   const Array4 U = state_.U;
-  {
-    ScopedPhase phase("advection");
-    update_primitives();
-    if (viscous_) as.face_accelerations(W_, W_, wP);  // A^n, for the viscous solve
-    as.advect_momentum(W_, U, dt);
-    if (viscous_) as.add_cell_acceleration(W_, U, dt);
-    fill(U);
-  }
   if (viscous_) {
     ScopedPhase phase("implicit_viscous");
+    update_primitives();
+    as.prepare_pressure(W_);
+    as.face_accelerations(W_, as.pressure(), 0);  // A^n: the viscous solve sees the whole acceleration
+    as.add_cell_acceleration(W_, U, dt);
+    fill(U);
     update_primitives();
     const auto st = viscous_->solve(U, W_, dt);
     stats_.viscous_iterations = st.viscous_iterations;

@@ -528,9 +528,6 @@ FlowStepStats FlowViscousSolver::solve(const Array4& U, const Array4& W, Real dt
     st.viscous_residual = s.rel_residual;
     const Real vac = setup_.Phi_vacuum, idt = 1 / dt;
     const bool record = setup_.extrapolate_guess;
-    // The implicit pressure step advects momentum into empty cells before this solve and fills them
-    // with mass after it: their momentum is kept for that.
-    const bool keep_empty = setup_.implicit_pressure;
     const Array4 rate = vel_rates_.next_rate();
     par_for("visc_update", box, KOKKOS_LAMBDA(const int k, const int j, const int i) {
       const Real Phi = U(kPhi, k, j, i);
@@ -539,8 +536,8 @@ FlowStepStats FlowViscousSolver::solve(const Array4& U, const Array4& W, Real dt
         rate(0, k, j, i) = (x(0, k, j, i) - W(wUx, k, j, i)) * idt;
         rate(1, k, j, i) = (x(1, k, j, i) - W(wUy, k, j, i)) * idt;
       }
-      U(kMx, k, j, i) = filled ? Phi * x(0, k, j, i) : (keep_empty ? U(kMx, k, j, i) : Real(0));
-      U(kMy, k, j, i) = filled ? Phi * x(1, k, j, i) : (keep_empty ? U(kMy, k, j, i) : Real(0));
+      U(kMx, k, j, i) = filled ? Phi * x(0, k, j, i) : Real(0);
+      U(kMy, k, j, i) = filled ? Phi * x(1, k, j, i) : Real(0);
     });
     if (record) vel_rates_.commit();
   }

@@ -365,3 +365,37 @@ TEST(Extreme, TimeStepBelowTheStableOneIsObeyed) {
     ASSERT_NEAR(r.dt[n], 1e-5, 1e-9 * 1e-5) << "step " << n;
   }
 }
+
+// ---- the implicit pressure step (flow.pressure = "implicit") on the same extremes ----
+
+// Issue 14, check 3: the inviscid pressureless bed falls, lands and is compressed with every bound
+// held at every step, without retries, at the step the flow sets (no sound speed in it).
+TEST(Extreme, ImplicitPressureInviscidBedFallingAndLanding) {
+  Case c = load("falling-bed", {"flow.viscous=false", "time.step_retries=0", "flow.pressure=implicit"});
+  const RunRecord r = run_checked<false>(c, 1000);
+  const std::vector<double> Phi = field(*c.scene, fl::kPhi);
+  std::printf("implicit falling bed: %lld steps to t = %.3e s, floor Phi %.4f, min gap %.3e\n", r.steps,
+              c.scene->state().time, Phi[0], r.min_gap);
+  EXPECT_NEAR(c.scene->state().time, 0.2, 1e-12);
+  EXPECT_GT(Phi[0], 0.56);  // landed and pressed above Phi0 at the floor
+}
+
+// A deep bed under 100 g pressed against the floor (p ~ 60 m^2/s^2, lithostatic gap ~ 8e-5): Phi
+// stays below Phimax, p finite, mass to round-off, at steps far above the acoustic one (c_s ~ 900 m/s).
+TEST(Extreme, ImplicitPressurePackingPressedToItsLimitInADeepBed) {
+  Case c = load("lithostatic", {"flow.gravity=[0.0, -981.0]", "initial.bed_height=1.0", "grid.ny=16",
+                                "initial.Phi=0.630", "flow.pressure=implicit", "time.step_retries=0"});
+  const RunRecord r = run_checked<false>(c, 300);
+  auto& f = dynamic_cast<gf::FlowScene<false>&>(*c.scene);
+  f.update_primitives();
+  const std::vector<double> p = gf::interior_to_host(f.state().grid, f.primitives(), fl::wP);
+  double pmax = 0;
+  for (double v : p) pmax = std::max(pmax, v);
+  const double acoustic_dt = 0.4 * (0.1 / 16) / 900;
+  std::printf("implicit packing limit: floor gap %.3e, min gap seen %.3e, p max %.3e, dt %.3e -> %.3e s (acoustic ~%.1e)\n",
+              floor_gap(c), r.min_gap, pmax, r.dt.front(), r.dt.back(), acoustic_dt);
+  EXPECT_GT(r.min_gap, 0.0);
+  EXPECT_TRUE(std::isfinite(pmax));
+  EXPECT_LT(floor_gap(c), 1e-3);
+  EXPECT_GT(r.dt.back(), 10 * acoustic_dt);
+}

@@ -123,15 +123,22 @@ Real FlowAllSpeedStep<kSeg>::stable_dt(const Array4& W) const {
   const Real S0 = kSeg ? setup_.S0 : Real(0), cfl = setup_.cfl, vac = setup_.Phi_vacuum;
   const Real gx = setup_.gravity[0], gy = setup_.gravity[1], Phi0 = setup_.material.Phi0;
   const Real gabs = kmath::sqrt(gx * gx + gy * gy);
+  const Material mat = setup_.material;
   const Array3 Ax = Ax_, Ay = Ay_;
   Real rate = 0;
   par_reduce("allspeed_stable_dt", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i, Real& r) {
     const Real Phi = W(wPhi, k, j, i);
     if (!(Phi > vac)) return;
-    const Real q = S0 * safe_sqrt(W(wT, k, j, i)) * gabs;
+    const Real T = W(wT, k, j, i);
+    const Real q = S0 * safe_sqrt(T) * gabs;
+    // The kinetic part of the sound speed, G sqrt(T): the step lags T in the pressure solve, and T
+    // feeds back on the pressure through G (up to 1e12 near packing): taken explicitly it must be
+    // resolved (a bed pressed under 100 g heated to T ~ 1e3 m^2/s^2 within five steps of 230x the
+    // acoustic CFL). A cold bed's sound (the yield part) stays implicit.
+    const Real ck = compress_G(Phi, phimax(W(wC, k, j, i), mat.packing)) * safe_sqrt(T);
     // The speed the cell reaches within the step: |u| + dt |A| / Phi. Solve dt (s + dt a) = cfl.
-    const Real s = (g.nx > 1 ? (kmath::fabs(W(wUx, k, j, i)) + q) / g.dx : Real(0)) +
-                   (g.ny > 1 ? (kmath::fabs(W(wUy, k, j, i)) + q) / g.dy : Real(0));
+    const Real s = (g.nx > 1 ? (kmath::fabs(W(wUx, k, j, i)) + q + ck) / g.dx : Real(0)) +
+                   (g.ny > 1 ? (kmath::fabs(W(wUy, k, j, i)) + q + ck) / g.dy : Real(0));
     // A dilute cell may end pressureless, and then only its own content and the pressure of the
     // cell it rests on hold against gravity's explicit part (at most 2 |g_d| Phi dt^2 / h,
     // kernels/allspeed.hpp). With nothing dense below it (along g's main axis) that is free fall,

@@ -31,7 +31,9 @@ TEST(AllSpeedEos, SlopeMatchesDifferenceQuotientAndNeverIncreases) {
       const double h = 1e-5 * p;  // truncation ~ (h/p)^2, round-off ~ 1e-16 / (h/p): both far below 1e-5
       const double lo = gf::Phi_from_pressure(p - h, T, Pm, Phi0, T0, 0), hi = gf::Phi_from_pressure(p + h, T, Pm, Phi0, T0, 0);
       const bool branch_point = (lo - Phi0) * (hi - Phi0) <= 0;
-      if (!branch_point) EXPECT_NEAR(d, (hi - lo) / (2 * h), 1e-5 * d) << "T = " << T << " p = " << p;
+      if (!branch_point) {
+        EXPECT_NEAR(d, (hi - lo) / (2 * h), 1e-5 * d) << "T = " << T << " p = " << p;
+      }
       EXPECT_LT(gf::Phi_from_pressure(p, T, Pm, Phi0, T0, 0), Pm);
     }
   }

@@ -7,6 +7,11 @@
 //   scene_step_dam_break/n/seg: the dam break on n x n/2 cells with segregation off (0) or on (1):
 //     a scene pays for segregation only when it has it.
 //   scene_step_segregation_frozen/n: frozen-flow segregation on n x n cells (no flow solve at all).
+//   scene_run_lithostatic/ny/implicit, scene_run_dam_break/n/implicit: a run over a fixed simulated
+//     time (the settling column from its uniform start on 4 x ny cells, the dam break on n x n/2),
+//     explicit (0) or implicit (1) pressure: their steps differ in size and cost, so the counter that
+//     matters is simulated seconds per wall second (sim_rate), with the steps taken.
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -84,6 +89,51 @@ BENCHMARK(scene_step_segregation_frozen)
         for (int n : {64, 128, 256}) b->Arg(n);
       }
     })
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// Runs a freshly built scene (construction untimed) to t_sim at its stable step.
+void time_run(benchmark::State& state, const std::string& file, std::vector<std::string> sets, double t_sim,
+              double cells) {
+  long long steps = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto s = build_case(file, sets);
+    state.ResumeTiming();
+    steps = 0;
+    while (s->state().time < t_sim * (1 - 1e-12)) {
+      s->advance(std::min(s->stable_dt(), t_sim - s->state().time));
+      ++steps;
+    }
+    Kokkos::fence();
+  }
+  state.counters["steps"] = double(steps);
+  state.counters["sim_rate"] = benchmark::Counter(t_sim, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["cells_per_s"] = benchmark::Counter(cells * double(steps), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+const char* pressure_key(int64_t implicit) { return implicit ? "flow.pressure=implicit" : "flow.pressure=explicit"; }
+
+void scene_run_lithostatic(benchmark::State& state) {
+  const int ny = int(state.range(0));
+  time_run(state, "lithostatic.toml", {"grid.ny=" + std::to_string(ny), "initial.state=uniform", pressure_key(state.range(1))},
+           gf::bench::smoke_mode() ? 0.005 : 0.5, 4.0 * ny);
+}
+BENCHMARK(scene_run_lithostatic)
+    ->ArgNames({"ny", "implicit"})
+    ->Apply([](benchmark::internal::Benchmark* b) { sizes_and_two_variants(b, 16, {32, 64}); })
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+void scene_run_dam_break(benchmark::State& state) {
+  const int n = int(state.range(0));
+  time_run(state, "dam-break.toml",
+           {"grid.nx=" + std::to_string(n), "grid.ny=" + std::to_string(n / 2), pressure_key(state.range(1))},
+           gf::bench::smoke_mode() ? 0.002 : 0.05, double(n) * (n / 2));
+}
+BENCHMARK(scene_run_dam_break)
+    ->ArgNames({"n", "implicit"})
+    ->Apply([](benchmark::internal::Benchmark* b) { sizes_and_two_variants(b, 32, {64, 128}); })
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 

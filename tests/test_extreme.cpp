@@ -291,8 +291,8 @@ TEST(Extreme, PressurelessBlockMovingUniformlyIsNotHeatedAtItsFreeSurfaces) {
 
 // phi = 0 (c = 0) and phi = Phi (c = 1) must hold bit for bit: the phi flux is the mass flux times
 // the upwind c, and a pure phase carries no segregation flux.
-void expect_pure_phase_exact(double c0) {
-  Case c = load("segregation-packing", {"initial.c=" + std::to_string(c0), "grid.ny=16"});
+void expect_pure_phase_exact(double c0, const std::string& pressure = "explicit") {
+  Case c = load("segregation-packing", {"initial.c=" + std::to_string(c0), "grid.ny=16", "flow.pressure=" + pressure});
   std::string first;  // first cell (and step) where the phase is no longer pure
   double worst = 0;
   run_checked<true>(c, 200, [&](const gf::FlowScene<true>& f) {
@@ -314,16 +314,34 @@ TEST(Extreme, PurePhaseOfLargeParticlesStaysExactlyPure) { expect_pure_phase_exa
 
 TEST(Extreme, PurePhaseOfSmallParticlesStaysExactlyPure) { expect_pure_phase_exact(1.0); }
 
-TEST(Extreme, SharpJumpOfTheSmallParticleShare) {
-  Case c = load("c-jump", {});
+void expect_small_particles_sink_through_the_jump(const std::string& pressure) {
+  Case c = load("c-jump", {"flow.pressure=" + pressure});
   const RunRecord r = run_checked<true>(c, 300);
   // Small particles (c = 1 above row 12 of 32) have sunk through the jump into the large ones below.
   const std::vector<double> phi = field(*c.scene, fl::kSmall);
   double below = 0;
   for (int n = 0; n < 12 * 4; ++n) below += phi[n];
-  std::printf("c jump: %lld steps to t = %.3e s, min gap %.3e, small mass below the jump %.3e of %.3e\n", r.steps,
-              c.scene->state().time, r.min_gap, below, r.last.total_small / c.scene->state().grid.cell_volume());
+  std::printf("c jump (%s pressure): %lld steps to t = %.3e s, min gap %.3e, small mass below the jump %.3e of %.3e\n",
+              pressure.c_str(), r.steps, c.scene->state().time, r.min_gap, below,
+              r.last.total_small / c.scene->state().grid.cell_volume());
   EXPECT_GT(below, 0.0);
+}
+
+TEST(Extreme, SharpJumpOfTheSmallParticleShare) { expect_small_particles_sink_through_the_jump("explicit"); }
+
+// The implicit pressure step moves phi with the same mass flux as Phi plus the Godunov segregation
+// flux: pure phases stay pure bit for bit, the jump keeps 0 <= phi <= Phi, small mass to round-off.
+TEST(Extreme, ImplicitPressurePurePhasesStayExactlyPure) {
+  expect_pure_phase_exact(0.0, "implicit");
+  expect_pure_phase_exact(1.0, "implicit");
+}
+
+TEST(Extreme, ImplicitPressureSharpJumpOfTheSmallParticleShare) { expect_small_particles_sink_through_the_jump("implicit"); }
+
+TEST(Extreme, ImplicitPressureSegregationHundredTimesTheDefaultStrength) {
+  Case c = load("segregation-packing", {"segregation.S0=150", "grid.ny=16", "flow.pressure=implicit"});
+  const RunRecord r = run_checked<true>(c, 300);
+  std::printf("S0 x100, implicit pressure: %lld steps to t = %.3e s, dt %.3e s\n", r.steps, c.scene->state().time, r.dt.back());
 }
 
 TEST(Extreme, SegregationHundredTimesTheDefaultStrength) {

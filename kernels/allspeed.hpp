@@ -24,13 +24,16 @@ KOKKOS_INLINE_FUNCTION Real face_acceleration(Real Phi_L, Real Phi_R, Real p_L, 
   return gravity_face_Phi(Phi_L, Phi_R, g_d, Phi_vacuum) * g_d - (p_R - p_L) / h;
 }
 
-// The share of a face's impulse dt a_f that goes to the momentum of one of its two cells: in
-// proportion to their mass, so the impulse is conserved and a nearly empty cell next to a dense one
-// (a free surface) takes the face's velocity change, not half the dense side's momentum (which gave
-// the first dust above a resting bed speeds of metres per second).
-KOKKOS_INLINE_FUNCTION Real impulse_share(Real Phi_cell, Real Phi_other) {
-  const Real sum = Phi_cell + Phi_other;
-  return sum > 0 ? Phi_cell / sum : Real(0.5);
+// The share of a face's impulse dt a_f (per unit face volume) that goes to the momentum density of
+// one of its two cells (volume fractions kappa, 1 for full cells): in proportion to their mass, so
+// the impulse is conserved and a nearly empty cell next to a dense one (a free surface) takes the
+// face's velocity change, not half the dense side's momentum (which gave the first dust above a
+// resting bed speeds of metres per second). Two empty cells share by volume.
+KOKKOS_INLINE_FUNCTION Real impulse_share(Real Phi_cell, Real kappa_cell, Real Phi_other, Real kappa_other) {
+  const Real mass = kappa_cell * Phi_cell + kappa_other * Phi_other;
+  if (mass > 0) return Phi_cell / mass;
+  const Real vol = kappa_cell + kappa_other;
+  return vol > 0 ? 1 / vol : Real(0);
 }
 
 // Mass flux by the face-mean normal velocity u_f, the upwind cell's Phi: bounded (a cell loses at

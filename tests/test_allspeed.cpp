@@ -1,7 +1,7 @@
 // The all-speed pressure step (flow.pressure = "implicit", src/physics/flow/flow_allspeed.hpp):
 // the inverse EOS's slope, the acoustic damping of backward Euler at large acoustic CFL, first-order
 // convergence at CFL <= 1, rest of its discrete lithostatic state at 100x the explicit step, a
-// settling bed, and the cases it does not cover yet.
+// settling bed, and the drum's cut cells.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -163,6 +163,22 @@ TEST(AllSpeedInput, TheDrumIsRejectedWithTheKeyNamed) {
   } catch (const gf::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("flow.pressure"), std::string::npos) << e.what();
   }
+}
+
+// The drum's cut cells (development switch): a short run of the tumbler keeps every bound (the run
+// loop checks them after every step) and the mass and small mass to round-off.
+TEST(AllSpeedDrum, TumblerRunsWithinTheBoundsAndConservesMass) {
+  auto s = build("tumbler", {"flow.pressure=implicit", "tumbler.experimental_implicit=true", "grid.nx=16", "grid.ny=16"});
+  const gf::Diagnostics d0 = s->diagnostics();
+  gf::RunControl ctl;
+  ctl.t_end = 0.5;
+  ctl.write_output = false;
+  ctl.progress = false;
+  const gf::RunSummary r = gf::run_scene(*s, ctl);
+  const gf::Diagnostics d = s->diagnostics();
+  std::printf("implicit tumbler 16x16 to 0.5 s: %lld steps\n", r.steps);
+  EXPECT_NEAR(d.total_mass, d0.total_mass, 1e-12 * d0.total_mass);
+  EXPECT_NEAR(d.total_small, d0.total_small, 1e-12 * d0.total_small);
 }
 
 }  // namespace

@@ -20,7 +20,7 @@ void declare_flow(config::Schema& s) {
            "tau = eta (grad u + grad u^T) (objective, default) or the paper's literal eta grad u");
   s.choice("flow.pressure", "explicit", {"explicit", "implicit"},
            "pressure in the explicit HLLC flux (acoustic time step) or implicit (all-speed step: the step "
-           "follows the flow; plane walls and periodic boundaries, not yet the drum)");
+           "follows the flow)");
   s.boolean("flow.viscous", true, "implicit viscous stress and heat conduction");
   s.boolean("flow.local_sources", true, "viscous heating and collisional dissipation of T");
   s.real("flow.T_floor", 1e-12, "floor of T in the yield transport coefficients (caps eta ~ eta0 p_y / sqrt(T_floor)) [m^2/s^2]").positive();
@@ -85,8 +85,6 @@ FlowSetup flow_setup_from(const config::Params& p) {
   const BoundaryKind bx = parse_boundary_kind(p.str("boundary.x")), by = parse_boundary_kind(p.str("boundary.y"));
   f.bc.lo[0] = f.bc.hi[0] = bx;
   f.bc.lo[1] = f.bc.hi[1] = by;
-  if (f.implicit_pressure && (bx == BoundaryKind::Outflow || by == BoundaryKind::Outflow))
-    p.fail("flow.pressure", "the implicit pressure step does not support outflow boundaries yet");
   const WallSlip slip = p.str("boundary.wall_slip") == "free-slip" ? WallSlip::FreeSlip : WallSlip::NoSlip;
   for (auto& d : f.wall_slip) d[0] = d[1] = slip;
   f.wall_velocity[1][0] = p.real("boundary.wall_velocity_ylo");

@@ -22,10 +22,17 @@ void declare_tumbler(config::Schema& s) {
            "drum wall: no-slip with the wall velocity, or Coulomb friction (tangential traction <= mu p)");
   s.real("tumbler.wall_friction_coefficient", 0.5, "Coulomb wall friction coefficient mu (wall_friction = coulomb)")
       .non_negative();
+  s.boolean("tumbler.experimental_implicit", false,
+            "allow flow.pressure = implicit on the drum: it runs within the bounds but does not yet reproduce the "
+            "explicit drum (README, implicit pressure); for development only");
 }
 
 std::unique_ptr<Scene> build_tumbler(const config::Params& p) {
   FlowSetup f = flow_setup_from(p);
+  if (f.implicit_pressure && !p.boolean("tumbler.experimental_implicit"))
+    p.fail("flow.pressure", "the implicit pressure step does not yet reproduce the explicit drum (32x32 at 30 s: "
+                            "core c 0.46 against 0.75, surface angle 27.6 against 25.3 deg): use \"explicit\" "
+                            "(tumbler.experimental_implicit = true runs it anyway, for development)");
   const int n = p.integer("grid.nx");
   if (p.integer("grid.ny") != n) p.fail("grid.ny", "the tumbler grid is square: grid.ny must equal grid.nx");
   if (n < 16) p.fail("grid.nx", "the tumbler needs at least 16 cells across");
@@ -35,8 +42,6 @@ std::unique_ptr<Scene> build_tumbler(const config::Params& p) {
   f.grid.dx = f.grid.dy = f.grid.dz = L / n;
   f.grid.x0 = f.grid.y0 = -L / 2;
   f.bc.lo[0] = f.bc.hi[0] = f.bc.lo[1] = f.bc.hi[1] = BoundaryKind::Wall;
-  if (f.implicit_pressure)
-    p.fail("flow.pressure", "the implicit pressure step does not cover the drum's cut cells yet (issue 14): use \"explicit\"");
   f.drum = true;
   f.drum_wall = CircleWall{0, 0, R};
   const Real sense = p.str("tumbler.direction") == "clockwise" ? -1 : 1;

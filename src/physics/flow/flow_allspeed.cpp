@@ -21,19 +21,32 @@ using namespace flow;
 
 namespace {
 
-// Plane faces of the interior [il, iu) x [jl, ju): walls close a side, every other side is periodic
-// (the builders reject outflow with the implicit step).
-struct PlaneFaces {
+// Faces of the interior [il, iu) x [jl, ju): plane walls close a side, every other plane side is
+// periodic (the builders reject outflow with the implicit step); with a drum, the cut-cell
+// apertures close the faces the wall covers and the volume fractions scale the cells.
+struct Faces {
   int il, iu, jl, ju;
   bool wall_lo[2], wall_hi[2];
+  bool eb;
+  Array3 kappa, ax, ay;  // with eb only
 
-  // Is the low face of cell (j, i) in direction d a wall?
+  // Is the low face of cell (j, i) in direction d a plane wall?
   KOKKOS_INLINE_FUNCTION bool wall_face(int d, int j, int i) const {
     if (d == 0) return (i == il && wall_lo[0]) || (i == iu && wall_hi[0]);
     return (j == jl && wall_lo[1]) || (j == ju && wall_hi[1]);
   }
+  // Open fraction of the low face of (k, j, i) in direction d: 0 at a wall.
+  KOKKOS_INLINE_FUNCTION Real aperture(int d, int k, int j, int i) const {
+    if (wall_face(d, j, i)) return 0;
+    return eb ? (d == 0 ? ax(k, j, i) : ay(k, j, i)) : Real(1);
+  }
+  // Aperture of the face of interior cell (j, i) on side s (-1, +1) of direction d.
+  KOKKOS_INLINE_FUNCTION Real side_aperture(int d, int s, int k, int j, int i) const {
+    return s < 0 ? aperture(d, k, j, i) : aperture(d, k, d == 1 ? j + 1 : j, d == 0 ? i + 1 : i);
+  }
+  KOKKOS_INLINE_FUNCTION Real volume(int k, int j, int i) const { return eb ? kappa(k, j, i) : Real(1); }
   // The interior neighbour of interior cell (j, i) across its face on side s (-1, +1) of direction
-  // d, wrapped where periodic; false at a wall.
+  // d, wrapped where periodic; false at a plane wall.
   KOKKOS_INLINE_FUNCTION bool neighbour(int d, int s, int j, int i, int& jn, int& in) const {
     jn = j;
     in = i;
@@ -51,9 +64,9 @@ struct PlaneFaces {
   }
 };
 
-PlaneFaces plane_faces(const FlowSetup& s) {
+Faces plane_faces(const FlowSetup& s, const EBGeometry& eb) {
   const Grid& g = s.grid;
-  PlaneFaces f{g.ng, g.ng + g.nx, g.ng, g.ng + g.ny, {false, false}, {false, false}};
+  Faces f{g.ng, g.ng + g.nx, g.ng, g.ng + g.ny, {false, false}, {false, false}, s.drum, eb.kappa, eb.ax, eb.ay};
   for (int d = 0; d < 2; ++d) {
     f.wall_lo[d] = s.bc.lo[d] == BoundaryKind::Wall;
     f.wall_hi[d] = s.bc.hi[d] == BoundaryKind::Wall;
@@ -69,12 +82,16 @@ Box face_box(const Grid& g, int d) {
   return b;
 }
 
-// The acceleration of the momentum of cell (k, j, i): its shares of its four faces' impulses.
-KOKKOS_INLINE_FUNCTION void cell_acceleration(const Array4& W, const Array3& Ax, const Array3& Ay, const int k,
-                                              const int j, const int i, Real& ax, Real& ay) {
-  const Real Phi = W(wPhi, k, j, i);
-  ax = Ax(k, j, i) * impulse_share(Phi, W(wPhi, k, j, i - 1)) + Ax(k, j, i + 1) * impulse_share(Phi, W(wPhi, k, j, i + 1));
-  ay = Ay(k, j, i) * impulse_share(Phi, W(wPhi, k, j - 1, i)) + Ay(k, j + 1, i) * impulse_share(Phi, W(wPhi, k, j + 1, i));
+// The acceleration of the momentum density of cell (k, j, i): its shares of its open faces'
+// impulses (a wall carries none: it holds the material through the mass flux it stops).
+KOKKOS_INLINE_FUNCTION void cell_acceleration(const Array4& W, const Array3& Ax, const Array3& Ay, const Faces& f,
+                                              const int k, const int j, const int i, Real& ax, Real& ay) {
+  const Real Phi = W(wPhi, k, j, i), kap = f.volume(k, j, i);
+  const auto share = [&](int kk, int jj, int ii) { return impulse_share(Phi, kap, W(wPhi, kk, jj, ii), f.volume(kk, jj, ii)); };
+  ax = f.aperture(0, k, j, i) * Ax(k, j, i) * share(k, j, i - 1) +
+       f.aperture(0, k, j, i + 1) * Ax(k, j, i + 1) * share(k, j, i + 1);
+  ay = f.aperture(1, k, j, i) * Ay(k, j, i) * share(k, j - 1, i) +
+       f.aperture(1, k, j + 1, i) * Ay(k, j + 1, i) * share(k, j + 1, i);
 }
 
 // A row whose dPhi/dp exceeds its couplings by this factor is solved on its own (its neighbours'
@@ -92,7 +109,7 @@ MirrorParity scalar_parity() {
 }  // namespace
 
 template <bool kSeg>
-FlowAllSpeedStep<kSeg>::FlowAllSpeedStep(const FlowSetup& setup) : setup_(setup) {
+FlowAllSpeedStep<kSeg>::FlowAllSpeedStep(const FlowSetup& setup, const EBGeometry& eb) : setup_(setup), eb_(eb) {
   const Grid& g = setup.grid;
   if (g.nz > 1) throw InputError("flow.pressure = \"implicit\": 2D grids only");
   for (int d = 0; d < 2; ++d)
@@ -125,10 +142,12 @@ Real FlowAllSpeedStep<kSeg>::stable_dt(const Array4& W) const {
   const Real gabs = kmath::sqrt(gx * gx + gy * gy);
   const Material mat = setup_.material;
   const Array3 Ax = Ax_, Ay = Ay_;
+  const Faces pf = plane_faces(setup_, eb_);
   Real rate = 0;
   par_reduce("allspeed_stable_dt", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i, Real& r) {
     const Real Phi = W(wPhi, k, j, i);
     if (!(Phi > vac)) return;
+    if (pf.volume(k, j, i) < Real(0.5)) return;  // small cut cells: state redistribution of the update
     const Real T = W(wT, k, j, i);
     const Real q = S0 * safe_sqrt(T) * gabs;
     // The kinetic part of the sound speed, G sqrt(T): the step lags T in the pressure solve, and T
@@ -154,7 +173,7 @@ Real FlowAllSpeedStep<kSeg>::stable_dt(const Array4& W) const {
     const bool dilute = Phi < Phi0;
     const Real fall = g_main != 0 && Phi_below >= Phi0 ? Real(1) : Real(2);
     Real ax, ay;
-    cell_acceleration(W, Ax, Ay, k, j, i, ax, ay);
+    cell_acceleration(W, Ax, Ay, pf, k, j, i, ax, ay);
     ax = dilute ? fall * kmath::fabs(gx) : kmath::fabs(ax) / Phi;
     ay = dilute ? fall * kmath::fabs(gy) : kmath::fabs(ay) / Phi;
     const Real a = (g.nx > 1 ? ax / g.dx : Real(0)) + (g.ny > 1 ? ay / g.dy : Real(0));
@@ -166,16 +185,16 @@ Real FlowAllSpeedStep<kSeg>::stable_dt(const Array4& W) const {
 template <bool kSeg>
 void FlowAllSpeedStep<kSeg>::face_accelerations(const Array4& W, const Array4& P, const int pc) const {
   const Grid g = setup_.grid;
-  const PlaneFaces pf = plane_faces(setup_);
+  const Faces pf = plane_faces(setup_, eb_);
   const Real gx = setup_.gravity[0], gy = setup_.gravity[1], vac = setup_.Phi_vacuum;
   const Array3 Ax = Ax_, Ay = Ay_;
   par_for("allspeed_face_acceleration_x", face_box(g, 0), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    Ax(k, j, i) = pf.wall_face(0, j, i) ? Real(0)
+    Ax(k, j, i) = !(pf.aperture(0, k, j, i) > 0) ? Real(0)
                                         : face_acceleration(W(wPhi, k, j, i - 1), W(wPhi, k, j, i), P(pc, k, j, i - 1),
                                                             P(pc, k, j, i), gx, g.dx, vac);
   });
   par_for("allspeed_face_acceleration_y", face_box(g, 1), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    Ay(k, j, i) = pf.wall_face(1, j, i) ? Real(0)
+    Ay(k, j, i) = !(pf.aperture(1, k, j, i) > 0) ? Real(0)
                                         : face_acceleration(W(wPhi, k, j - 1, i), W(wPhi, k, j, i), P(pc, k, j - 1, i),
                                                             P(pc, k, j, i), gy, g.dy, vac);
   });
@@ -185,10 +204,11 @@ template <bool kSeg>
 void FlowAllSpeedStep<kSeg>::add_cell_acceleration(const Array4& W, const Array4& U, const Real scale) const {
   const Array3 Ax = Ax_, Ay = Ay_;
   const Real vac = setup_.Phi_vacuum;
+  const Faces pf = plane_faces(setup_, eb_);
   par_for("allspeed_add_acceleration", setup_.grid.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
     if (!(W(wPhi, k, j, i) > vac)) return;
     Real ax, ay;
-    cell_acceleration(W, Ax, Ay, k, j, i, ax, ay);
+    cell_acceleration(W, Ax, Ay, pf, k, j, i, ax, ay);
     U(kMx, k, j, i) += scale * ax;
     U(kMy, k, j, i) += scale * ay;
   });
@@ -197,11 +217,11 @@ void FlowAllSpeedStep<kSeg>::add_cell_acceleration(const Array4& W, const Array4
 template <bool kSeg>
 void FlowAllSpeedStep<kSeg>::explicit_mass_flux(const Array4& W, const Real dt) const {
   const Grid g = setup_.grid;
-  const PlaneFaces pf = plane_faces(setup_);
+  const Faces pf = plane_faces(setup_, eb_);
   const Real gx = setup_.gravity[0], gy = setup_.gravity[1], vac = setup_.Phi_vacuum;
   const Array3 Ex = Ex_, Ey = Ey_, b = b_;
   par_for("allspeed_explicit_flux_x", face_box(g, 0), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    if (pf.wall_face(0, j, i)) {
+    if (!(pf.aperture(0, k, j, i) > 0)) {
       Ex(k, j, i) = 0;
       return;
     }
@@ -210,7 +230,7 @@ void FlowAllSpeedStep<kSeg>::explicit_mass_flux(const Array4& W, const Real dt) 
                   dt * gravity_face_Phi(PL, PR, gx, vac) * gx;
   });
   par_for("allspeed_explicit_flux_y", face_box(g, 1), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    if (pf.wall_face(1, j, i)) {
+    if (!(pf.aperture(1, k, j, i) > 0)) {
       Ey(k, j, i) = 0;
       return;
     }
@@ -220,7 +240,10 @@ void FlowAllSpeedStep<kSeg>::explicit_mass_flux(const Array4& W, const Real dt) 
   });
   const Real cx = dt / g.dx, cy = dt / g.dy;
   par_for("allspeed_rhs", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    b(k, j, i) = W(wPhi, k, j, i) - cx * (Ex(k, j, i + 1) - Ex(k, j, i)) - cy * (Ey(k, j + 1, i) - Ey(k, j, i));
+    const Real kap = pf.volume(k, j, i);
+    b(k, j, i) = kap > 0 ? W(wPhi, k, j, i) - (cx * (pf.aperture(0, k, j, i + 1) * Ex(k, j, i + 1) - pf.aperture(0, k, j, i) * Ex(k, j, i)) +
+                                               cy * (pf.aperture(1, k, j + 1, i) * Ey(k, j + 1, i) - pf.aperture(1, k, j, i) * Ey(k, j, i))) / kap
+                         : Real(0);
   });
 }
 
@@ -257,7 +280,7 @@ template <bool kSeg>
 typename FlowAllSpeedStep<kSeg>::NewtonResidual FlowAllSpeedStep<kSeg>::newton_residual(const Array4& W,
                                                                                         const Real p_scale) const {
   const Grid g = setup_.grid;
-  const PlaneFaces pf = plane_faces(setup_);
+  const Faces pf = plane_faces(setup_, eb_);
   const Material mat = setup_.material;
   const Array4 P = P_;
   const Array3 b = b_, r = r_, a = a_, dp = dp_;
@@ -266,12 +289,21 @@ typename FlowAllSpeedStep<kSeg>::NewtonResidual FlowAllSpeedStep<kSeg>::newton_r
   Real rmax = 0;
   par_reduce("allspeed_newton_residual", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i, Real& acc) {
     const Real p = P(0, k, j, i);
+    const Real kap = pf.volume(k, j, i);
+    if (!(kap > 0)) {  // covered: no material, no pressure
+      r(k, j, i) = 0;
+      a(k, j, i) = 0;
+      dp(k, j, i) = 0;
+      local(k, j, i) = 2;
+      return;
+    }
+    // Per unit cell volume: couplings A_f dt^2 / (V h_f) = aperture dt^2 / (kappa h^2).
     Real Tp = 0, wsum = 0, wTp_abs = 0;
     for (int d = 0; d < 2; ++d)
       for (int s = -1; s <= 1; s += 2) {
         int jn, in;
         if (!pf.neighbour(d, s, j, i, jn, in)) continue;
-        const Real w = d == 0 ? wx : wy;
+        const Real w = pf.side_aperture(d, s, k, j, i) * (d == 0 ? wx : wy) / kap;
         wsum += w;
         Tp += w * (p - P(0, k, jn, in));
         wTp_abs += w * (kmath::fabs(p) + kmath::fabs(P(0, k, jn, in)));
@@ -303,8 +335,10 @@ typename FlowAllSpeedStep<kSeg>::NewtonResidual FlowAllSpeedStep<kSeg>::newton_r
     acc = max2(acc, kmath::fabs(res) / tol);
   }, Kokkos::Max<Real>(rmax));
   Real min_free = 1e30;
+  // Small cut cells (kappa < 1/2) may overshoot: the state redistribution after the update merges
+  // them with their neighbours, as after each explicit stage (the bounds are checked after it).
   par_reduce("allspeed_pressureless_min", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i, Real& acc) {
-    if (local(k, j, i) == 2) acc = min2(acc, r(k, j, i));
+    if (local(k, j, i) == 2 && pf.volume(k, j, i) >= Real(0.5)) acc = min2(acc, r(k, j, i));
   }, Kokkos::Min<Real>(min_free));
   return {rmax, min_free};
 }
@@ -314,7 +348,7 @@ typename FlowAllSpeedStep<kSeg>::NewtonResidual FlowAllSpeedStep<kSeg>::newton_r
 template <bool kSeg>
 void FlowAllSpeedStep<kSeg>::assemble_newton_system() const {
   const Grid g = setup_.grid;
-  const PlaneFaces pf = plane_faces(setup_);
+  const Faces pf = plane_faces(setup_, eb_);
   const IArray3 local = local_;
   const Array3 opa = op_.a, opx = op_.wx, opy = op_.wy, a = a_, r = r_, dp = dp_, rhs = rhs_;
   const Real wx = wx_, wy = wy_;
@@ -322,12 +356,12 @@ void FlowAllSpeedStep<kSeg>::assemble_newton_system() const {
     // Face i couples i-1 and i; the periodic wrap face is the first one (cell_stencil.hpp).
     int jn, in;
     const bool open = i < pf.iu && pf.neighbour(0, -1, j, i, jn, in);
-    opx(k, j, i) = open && local(k, j, i) == 0 && local(k, jn, in) == 0 ? wx : Real(0);
+    opx(k, j, i) = open && local(k, j, i) == 0 && local(k, jn, in) == 0 ? pf.aperture(0, k, j, i) * wx : Real(0);
   });
   par_for("allspeed_newton_faces_y", face_box(g, 1), KOKKOS_LAMBDA(const int k, const int j, const int i) {
     int jn, in;
     const bool open = j < pf.ju && pf.neighbour(1, -1, j, i, jn, in);
-    opy(k, j, i) = open && local(k, j, i) == 0 && local(k, jn, in) == 0 ? wy : Real(0);
+    opy(k, j, i) = open && local(k, j, i) == 0 && local(k, jn, in) == 0 ? pf.aperture(1, k, j, i) * wy : Real(0);
   });
   par_for("allspeed_newton_cells", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
     if (local(k, j, i) != 0) {
@@ -335,12 +369,14 @@ void FlowAllSpeedStep<kSeg>::assemble_newton_system() const {
       rhs(k, j, i) = 0;
       return;
     }
-    Real diag = a(k, j, i), f = r(k, j, i);
+    // The row times the cell's volume fraction: symmetric (couplings aperture dt^2 / h^2).
+    const Real kap = pf.volume(k, j, i);
+    Real diag = kap * a(k, j, i), f = kap * r(k, j, i);
     for (int d = 0; d < 2; ++d)
       for (int s = -1; s <= 1; s += 2) {
         int jn, in;
         if (!pf.neighbour(d, s, j, i, jn, in) || local(k, jn, in) == 0) continue;
-        const Real w = d == 0 ? wx : wy;
+        const Real w = pf.side_aperture(d, s, k, j, i) * (d == 0 ? wx : wy);
         diag += w;
         f += w * dp(k, jn, in);
       }
@@ -411,8 +447,9 @@ PressureStepStats FlowAllSpeedStep<kSeg>::solve_pressure(const Array4& W, const 
   if (res.min_pressureless_Phi < -tol) {
     const IArray3 local = local_;
     const Array3 r = r_, b = b_;
+    const Faces pf = plane_faces(setup_, eb_);
     const auto cell = first_cell_where("allspeed_emptied_cell", g, KOKKOS_LAMBDA(const int k, const int j, const int i) {
-      return local(k, j, i) == 2 && r(k, j, i) < -tol;
+      return local(k, j, i) == 2 && pf.volume(k, j, i) >= Real(0.5) && r(k, j, i) < -tol;
     });
     std::string where;
     if (cell) {
@@ -439,7 +476,7 @@ PressureStepStats FlowAllSpeedStep<kSeg>::solve_pressure(const Array4& W, const 
 template <bool kSeg>
 void FlowAllSpeedStep<kSeg>::conservative_update(const Array4& W, const Array4& U, const Real dt) const {
   const Grid g = setup_.grid;
-  const PlaneFaces pf = plane_faces(setup_);
+  const Faces pf = plane_faces(setup_, eb_);
   const Array4 P = P_, Gx = Gx_, Gy = Gy_;
   const Array3 Ex = Ex_, Ey = Ey_, Ax = Ax_, Ay = Ay_;
   const Real S0 = setup_.S0, gx = setup_.gravity[0], gy = setup_.gravity[1], vac = setup_.Phi_vacuum;
@@ -451,14 +488,25 @@ void FlowAllSpeedStep<kSeg>::conservative_update(const Array4& W, const Array4& 
   // nearly empty cell did not match its mass, and dust above a bed shot up at metres per second).
   const auto face = KOKKOS_LAMBDA(const Array4& G, const Array3& E, const int d, const Real gd, const Real h,
                                   const int k, const int j, const int i) {
-    if (pf.wall_face(d, j, i)) {
+    const Real ap = pf.aperture(d, k, j, i);
+    if (!(ap > 0)) {
       for (int c = 0; c < 5; ++c) G(c, k, j, i) = 0;
       return;
     }
     const int jl = d == 0 ? j : j - 1, il = d == 0 ? i - 1 : i;
-    const int jll = d == 0 ? j : j - 2, ill = d == 0 ? i - 2 : i;
-    const int jr = d == 0 ? j : j + 1, ir = d == 0 ? i + 1 : i;
-    const Real F = E(k, j, i) - dt * (P(0, k, j, i) - P(0, k, jl, il)) / h;
+    int jll = d == 0 ? j : j - 2, ill = d == 0 ? i - 2 : i;
+    int jr = d == 0 ? j : j + 1, ir = d == 0 ? i + 1 : i;
+    // A covered outer stencil cell: one-sided (its slope is zero), as the explicit reconstruction.
+    if (pf.eb && !(pf.kappa(k, jll, ill) > 0)) {
+      jll = jl;
+      ill = il;
+    }
+    if (pf.eb && !(pf.kappa(k, jr, ir) > 0)) {
+      jr = j;
+      ir = i;
+    }
+    // Per unit face length times the aperture: the flux through the open part of the face.
+    const Real F = ap * (E(k, j, i) - dt * (P(0, k, j, i) - P(0, k, jl, il)) / h);
     G(0, k, j, i) = F;
     G(1, k, j, i) = F * (F >= 0 ? W(wT, k, jl, il) : W(wT, k, j, i));
     for (int c = 0; c < 2; ++c) {
@@ -482,16 +530,18 @@ void FlowAllSpeedStep<kSeg>::conservative_update(const Array4& W, const Array4& 
   });
   const Real cx = dt / g.dx, cy = dt / g.dy;
   par_for("allspeed_conservative_update", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    const Real kap = pf.volume(k, j, i);
+    if (!(kap > 0)) return;  // covered
     Real d[5];
     for (int c = 0; c < 5; ++c)
-      d[c] = cx * (Gx(c, k, j, i + 1) - Gx(c, k, j, i)) + cy * (Gy(c, k, j + 1, i) - Gy(c, k, j, i));
+      d[c] = (cx * (Gx(c, k, j, i + 1) - Gx(c, k, j, i)) + cy * (Gy(c, k, j + 1, i) - Gy(c, k, j, i))) / kap;
     const Real Phi = U(kPhi, k, j, i) - d[0];
     U(kPhi, k, j, i) = Phi;
     const bool filled = Phi > vac;
     U(kPT, k, j, i) = filled ? U(kPT, k, j, i) - d[1] : Real(0);
     if constexpr (kSeg) U(kSmall, k, j, i) -= d[2];
     Real ax, ay;
-    cell_acceleration(W, Ax, Ay, k, j, i, ax, ay);  // shares by Phi^n, as in the predictor
+    cell_acceleration(W, Ax, Ay, pf, k, j, i, ax, ay);  // shares by Phi^n, as in the predictor
     U(kMx, k, j, i) = filled ? U(kMx, k, j, i) - d[3] + dt * ax : Real(0);
     U(kMy, k, j, i) = filled ? U(kMy, k, j, i) - d[4] + dt * ay : Real(0);
   });

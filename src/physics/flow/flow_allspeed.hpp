@@ -22,8 +22,12 @@
 //     MUSCL velocity upwind; phi plus the Godunov segregation flux), the momentum plus dt A^{n+1}.
 //     Phi >= 0 and Phi < Phimax hold through the EOS inverse, to the Newton tolerance, for any dt:
 //     no clipping.
-// Plane walls and periodic boundaries; the drum's cut cells and outflow boundaries are not covered
-// yet (the case builders reject them with flow.pressure = "implicit").
+// Plane walls, periodic boundaries and the drum's cut cells: faces count by their open aperture,
+// cells by their volume fraction (the pressure rows times it stay symmetric), the wall carries no
+// flux and no impulse (it holds the material through the mass flux it stops; the viscous solve
+// gives its friction), and small cells get the explicit scheme's state redistribution after the
+// update. Outflow boundaries are not covered (rejected).
+#include "mesh/embedded_boundary.hpp"
 #include "physics/flow/flow_setup.hpp"
 #include "solvers/cell_operator.hpp"
 #include "solvers/multigrid.hpp"
@@ -40,8 +44,9 @@ struct PressureStepStats {
 template <bool kSeg>
 class FlowAllSpeedStep {
  public:
-  // Allocates only (CUDA allows no device lambda in a constructor).
-  explicit FlowAllSpeedStep(const FlowSetup& setup);
+  // Allocates only (CUDA allows no device lambda in a constructor). eb: the drum's cut cells (empty
+  // Views without a drum).
+  FlowAllSpeedStep(const FlowSetup& setup, const EBGeometry& eb);
 
   // The stable step: CFL on |u| and the segregation speed, and on the speed the net acceleration A
   // (from the primitives' pressure) adds within the step. W: primitives with ghosts.
@@ -78,6 +83,7 @@ class FlowAllSpeedStep {
 
  private:
   FlowSetup setup_;
+  EBGeometry eb_;
   Array4 P_;                // pressure unknown and the T it holds (prepare_pressure)
   mutable bool pressure_known_ = false;
   Array3 Ax_, Ay_;          // face accelerations (low face of each cell)

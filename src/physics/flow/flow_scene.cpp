@@ -37,10 +37,7 @@ FlowScene<kSeg>::FlowScene(const FlowSetup& setup) : setup_(setup) {
   }
   face_flux_ = make_face_flux_arrays<NV, true>("flow_face_flux", g);
   if (setup.viscous) viscous_ = std::make_unique<FlowViscousSolver>(setup, eb_);
-  if (setup.implicit_pressure) {
-    if (setup.drum) throw InputError("flow.pressure = \"implicit\" does not cover the drum's cut cells yet");
-    allspeed_ = std::make_unique<FlowAllSpeedStep<kSeg>>(setup);
-  }
+  if (setup.implicit_pressure) allspeed_ = std::make_unique<FlowAllSpeedStep<kSeg>>(setup, eb_);
 }
 
 template <bool kSeg>
@@ -399,6 +396,9 @@ void FlowScene<kSeg>::advance_implicit_pressure(Real dt) {
     stats_.pressure_residual = ps.residual;
     as.face_accelerations(W_, as.pressure(), 0);  // A^{n+1}
     as.conservative_update(W_, U, dt);
+    // Small cut cells: state redistribution, as after each explicit stage (a convex average: the
+    // bounds hold; redistributing the update alone left an empty small cell at -4e-9).
+    if (srd_) srd_->apply(U, NV);
     clamp_small_in_vacuum(U);
     fill(U);
   }

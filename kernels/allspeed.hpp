@@ -2,6 +2,7 @@
 // Point pieces of the all-speed pressure step (src/physics/flow/flow_allspeed.hpp): what crosses one
 // face between a left cell L and a right cell R along direction d (normal from L to R, spacing h).
 // Momentum is Phi u per unit material density, so its pressure gradient has the constant coefficient 1.
+#include "kernels/eos_inverse.hpp"
 #include "kernels/math.hpp"
 
 namespace gf {
@@ -15,6 +16,55 @@ namespace gf {
 KOKKOS_INLINE_FUNCTION Real gravity_face_Phi(Real Phi_L, Real Phi_R, Real g_d, Real Phi_vacuum) {
   const Real upstream = g_d < 0 ? Phi_R : Phi_L;
   return upstream > Phi_vacuum ? min2(Real(0.5) * (Phi_L + Phi_R), 2 * upstream) : Real(0);
+}
+
+// dPhi/dp of a cell (its compliance; 1/c^2 for a cell with pressure), or 1e300 for a pressureless
+// one (p = T = 0 below Phi0: any Phi up to Phi0 has p = 0, its sound speed is zero).
+KOKKOS_INLINE_FUNCTION Real pressure_compliance(Real Phi, Real p, Real T, Real Pm, Real Phi0, Real T0) {
+  if (Phi < Phi0 && !(p > 0) && !(T > 0)) return Real(1e300);
+  return dPhi_dpressure(p, T, Pm, Phi0, T0);
+}
+
+// Does the pressure solve take the face? Only where the step does not resolve the sound on either
+// side: acoustic CFL dt c / h >= 0.1 in both cells, i.e. compliance <= 100 dt^2 / h^2 (the packed
+// bed at the flow's step, a hot gas at a large one). Across every other face (the free surface,
+// dust, a dilute flow whose sound the step resolves) pressure and gravity act on the momentum only,
+// as in the explicit scheme, and mass crosses by advection, so the viscous (yield) stress that
+// holds the momentum holds the mass too. Taken into the pressure solve, which is inviscid, their
+// pushes moved mass that no stress could stop: the top row rested only pressureless, without yield
+// strength, the partly filled cells of the drum's staircase surface drained through it, and the
+// surface slid at 18 degrees (the explicit drum holds to 25).
+KOKKOS_INLINE_FUNCTION bool pressure_solve_face(Real compliance_L, Real compliance_R, Real dt2_h2) {
+  const Real limit = 100 * dt2_h2;
+  return compliance_L <= limit && compliance_R <= limit;
+}
+
+// Normal acceleration at a face outside the pressure solve: gravity on the two cells' mean.
+KOKKOS_INLINE_FUNCTION Real explicit_face_acceleration(Real Phi_L, Real Phi_R, Real p_L, Real p_R, Real g_d, Real h) {
+  return Real(0.5) * (Phi_L + Phi_R) * g_d - (p_R - p_L) / h;
+}
+
+// A free surface: dense enough for a yield pressure (Phi >= Phi0) on one side only.
+KOKKOS_INLINE_FUNCTION bool free_surface(Real Phi_L, Real Phi_R, Real Phi0) { return (Phi_L >= Phi0) != (Phi_R >= Phi0); }
+
+// A free-surface face outside the pressure solve, its two cells not closing in on each other (a
+// layer landing on a bed is a contact: shared by mass), acts on them separately, through a face pressure p_f:
+// cell L gets 0.5 Phi_L g_d + (p_L - p_f) / h, cell R 0.5 Phi_R g_d + (p_f - p_R) / h (each its half
+// weight and its pressure against the face; the pair's impulse is the face's, Phi_f g_d - dp / h).
+// p_f is the smaller of the two sides' hydrostatic extrapolations to the face, and at least 0 (no
+// tension): both halves vanish in the discrete lithostatic balance p_L - p_R = g_d h (Phi_L + Phi_R)
+// / 2, a dense cell under an empty one rests with half its weight at its centre, p = |g| h Phi / 2
+// (the explicit scheme's rest state), and a free surface (p_f = 0) pushes only the side whose
+// pressure it holds: shared by mass as across the solve's faces, the push of a dense cell on the
+// drum's staircase surface, held there by the yield stress, flung the dust beside it off at 0.5 m/s.
+KOKKOS_INLINE_FUNCTION Real explicit_face_pressure(Real Phi_L, Real Phi_R, Real p_L, Real p_R, Real g_d, Real h) {
+  return max2(min2(p_L + Real(0.5) * Phi_L * g_d * h, p_R - Real(0.5) * Phi_R * g_d * h), Real(0));
+}
+KOKKOS_INLINE_FUNCTION Real explicit_face_push_left(Real Phi_L, Real p_L, Real p_f, Real g_d, Real h) {
+  return Real(0.5) * Phi_L * g_d + (p_L - p_f) / h;
+}
+KOKKOS_INLINE_FUNCTION Real explicit_face_push_right(Real Phi_R, Real p_R, Real p_f, Real g_d, Real h) {
+  return Real(0.5) * Phi_R * g_d + (p_f - p_R) / h;
 }
 
 // Normal acceleration of the momentum at the face: gravity on the face's material less the
@@ -36,10 +86,14 @@ KOKKOS_INLINE_FUNCTION Real impulse_share(Real Phi_cell, Real kappa_cell, Real P
   return vol > 0 ? 1 / vol : Real(0);
 }
 
-// Mass flux by the face-mean normal velocity u_f, the upwind cell's Phi: bounded (a cell loses at
-// most Phi dt |u_f| / h through the face), and zero when u_f is.
-KOKKOS_INLINE_FUNCTION Real upwind_mass_flux(Real Phi_L, Real Phi_R, Real u_f) {
-  return u_f * (u_f >= 0 ? Phi_L : Phi_R);
+// Mass flux by the face-mean normal velocity u_f and the upwind side's face Phi (MUSCL, limited:
+// a cell loses at most 2 Phi dt |u_f| / h through the face), zero when u_f is. Nothing out of a
+// vacuum cell (Phi <= Phi_vacuum): its c reads 0, and the trace of mass it holds would leave
+// without its phi (a pure small phase lost phi = Phi by 3e-17 in a cell of dust).
+KOKKOS_INLINE_FUNCTION Real upwind_mass_flux(Real Phi_L, Real Phi_R, Real face_L, Real face_R, Real u_f,
+                                             Real Phi_vacuum) {
+  const bool from_left = u_f >= 0;
+  return (from_left ? Phi_L : Phi_R) > Phi_vacuum ? u_f * (from_left ? face_L : face_R) : Real(0);
 }
 
 }  // namespace gf

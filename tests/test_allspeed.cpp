@@ -103,8 +103,8 @@ TEST(AllSpeedAcoustic, ConvergesToTheExactWaveAtAcousticCflBelowOne) {
   }
 }
 
-// The discrete lithostatic state of the implicit step (its top row pressureless at Phi0:
-// flow_case.cpp) stays at rest at 100x the explicit step.
+// The discrete lithostatic state (flow_case.cpp; the explicit scheme's too) stays at rest at 100x
+// the explicit step.
 TEST(AllSpeedLithostatic, RestsAtAHundredTimesTheExplicitStep) {
   const std::vector<std::string> sets = {"initial.state=equilibrium"};
   const double dt_explicit = build("lithostatic", sets)->stable_dt();

@@ -128,20 +128,10 @@ struct LithostaticProfile {
 // Rows of the discrete equilibrium the well-balanced scheme keeps at rest: p_j - p_{j+1} =
 // |g| dy (Phi_j + Phi_{j+1}) / 2 with Phi = lithostatic_Phi(p), from the top row, whose upper face
 // (the free surface) carries nothing: its centre holds half its own weight, p = |g| dy Phi / 2.
-// The implicit pressure step's rest state differs in the top row only: gravity moves nothing out of
-// the empty cell above it (kernels/allspeed.hpp), so its top face carries no pressure difference
-// either, and the top row rests pressureless, at any Phi up to Phi0: here half filled, Phi0 / 2.
-// Not Phi0 itself, the EOS's branch point: there round-off switched the yield pressure on and off
-// and a resting bed moved at 1e-11 m/s.
-std::vector<Real> discrete_lithostatic_rows(int top_row, Real dy, Real Pm, Real gabs, const Material& mat,
-                                            bool implicit_pressure) {
+// Both pressure steps rest there (the implicit step's free-surface face, kernels/allspeed.hpp).
+std::vector<Real> discrete_lithostatic_rows(int top_row, Real dy, Real Pm, Real gabs, const Material& mat) {
   std::vector<Real> Phi(top_row + 1), p(top_row + 1);
-  int first = top_row;
-  if (implicit_pressure) {
-    Phi[top_row] = Real(0.5) * mat.Phi0;
-    p[top_row] = 0;
-    --first;
-  }
+  const int first = top_row;
   for (int j = first; j >= 0; --j) {
     // Above the top row: nothing (p = Phi = 0), which leaves the top row its half weight.
     const Real p_above = j < top_row ? p[j + 1] : Real(0), Phi_above = j < top_row ? Phi[j + 1] : Real(0);
@@ -173,7 +163,7 @@ std::unique_ptr<Scene> build_column(const config::Params& p) {
     const Real H = (top + 1) * g.dy;
     Kokkos::View<Real*, HostSpace> rows_h("lithostatic_rows", g.ny);
     if (pp.str("initial.state") == "equilibrium") {
-      const auto rows = discrete_lithostatic_rows(top, g.dy, Pm, gabs, mat, f.implicit_pressure);
+      const auto rows = discrete_lithostatic_rows(top, g.dy, Pm, gabs, mat);
       for (int j = 0; j <= top; ++j) rows_h(j) = rows[j];
     } else {
       const Real Phi = pp.real("initial.Phi");

@@ -23,15 +23,16 @@ void declare_tumbler(config::Schema& s) {
   s.real("tumbler.wall_friction_coefficient", 0.5, "Coulomb wall friction coefficient mu (wall_friction = coulomb)")
       .non_negative();
   s.boolean("tumbler.experimental_implicit", false,
-            "allow flow.pressure = implicit on the drum: it runs within the bounds but does not yet reproduce the "
-            "explicit drum (README, implicit pressure); for development only");
+            "allow flow.pressure = implicit on the drum: it reproduces the explicit drum's c(r) but not yet its "
+            "surface angle and flowing layer within the grid error (README, implicit pressure); for development only");
 }
 
 std::unique_ptr<Scene> build_tumbler(const config::Params& p) {
   FlowSetup f = flow_setup_from(p);
   if (f.implicit_pressure && !p.boolean("tumbler.experimental_implicit"))
-    p.fail("flow.pressure", "the implicit pressure step does not yet reproduce the explicit drum (32x32 at 30 s: "
-                            "core c 0.46 against 0.75, surface angle 27.6 against 25.3 deg): use \"explicit\" "
+    p.fail("flow.pressure", "the implicit pressure step does not yet reproduce the explicit drum within the grid "
+                            "error (32x32 at 30 s: c(r) within 0.007, but the surface angle 26.9 against 25.3 deg "
+                            "and the flowing layer 13.4 against 14.7 mm): use \"explicit\" "
                             "(tumbler.experimental_implicit = true runs it anyway, for development)");
   const int n = p.integer("grid.nx");
   if (p.integer("grid.ny") != n) p.fail("grid.ny", "the tumbler grid is square: grid.ny must equal grid.nx");

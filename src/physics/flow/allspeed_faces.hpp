@@ -2,6 +2,7 @@
 // What the stages of the all-speed pressure step share (flow_allspeed.cpp, flow_pressure_newton.cpp):
 // the faces of the interior with their apertures, and the cells' shares of the face impulses.
 #include "kernels/allspeed.hpp"
+#include "kernels/reconstruct.hpp"
 #include "mesh/boundary.hpp"
 #include "mesh/embedded_boundary.hpp"
 #include "physics/flow/flow_layout.hpp"
@@ -19,6 +20,8 @@ struct Faces {
   bool wall_lo[2], wall_hi[2];
   bool eb;
   Array3 kappa, ax, ay;  // with eb only
+  bool masked = false;   // pressure_faces: only the faces of the pressure solve are open
+  Array3 mx, my;
 
   // Is the low face of cell (j, i) in direction d a plane wall?
   KOKKOS_INLINE_FUNCTION bool wall_face(int d, int j, int i) const {
@@ -28,7 +31,8 @@ struct Faces {
   // Open fraction of the low face of (k, j, i) in direction d: 0 at a wall.
   KOKKOS_INLINE_FUNCTION Real aperture(int d, int k, int j, int i) const {
     if (wall_face(d, j, i)) return 0;
-    return eb ? (d == 0 ? ax(k, j, i) : ay(k, j, i)) : Real(1);
+    const Real open = masked ? (d == 0 ? mx(k, j, i) : my(k, j, i)) : Real(1);
+    return eb ? open * (d == 0 ? ax(k, j, i) : ay(k, j, i)) : open;
   }
   // Aperture of the face of interior cell (j, i) on side s (-1, +1) of direction d.
   KOKKOS_INLINE_FUNCTION Real side_aperture(int d, int s, int k, int j, int i) const {
@@ -56,12 +60,42 @@ struct Faces {
 
 inline Faces plane_faces(const FlowSetup& s, const EBGeometry& eb) {
   const Grid& g = s.grid;
-  Faces f{g.ng, g.ng + g.nx, g.ng, g.ng + g.ny, {false, false}, {false, false}, s.drum, eb.kappa, eb.ax, eb.ay};
+  Faces f{g.ng, g.ng + g.nx, g.ng, g.ng + g.ny, {false, false}, {false, false}, s.drum, eb.kappa, eb.ax, eb.ay,
+          false, Array3(), Array3()};
   for (int d = 0; d < 2; ++d) {
     f.wall_lo[d] = s.bc.lo[d] == BoundaryKind::Wall;
     f.wall_hi[d] = s.bc.hi[d] == BoundaryKind::Wall;
   }
   return f;
+}
+
+// The faces the pressure solve couples: the explicit ones (mask 0) closed as a wall is.
+inline Faces pressure_faces(const FlowSetup& s, const EBGeometry& eb, const Array3& Mx, const Array3& My) {
+  Faces f = plane_faces(s, eb);
+  f.masked = true;
+  f.mx = Mx;
+  f.my = My;
+  return f;
+}
+
+// The MUSCL stencil of the low face of (k, j, i) in direction d: cells ll, l (left), (j, i) and r.
+// A covered outer cell (drum) is replaced by its inner one: one-sided, its slope zero, as in the
+// explicit reconstruction.
+struct FaceStencil {
+  int jll, ill, jl, il, jr, ir;
+};
+KOKKOS_INLINE_FUNCTION FaceStencil face_stencil(const Faces& f, int d, int k, int j, int i) {
+  FaceStencil s{d == 0 ? j : j - 2, d == 0 ? i - 2 : i, d == 0 ? j : j - 1, d == 0 ? i - 1 : i,
+                d == 0 ? j : j + 1, d == 0 ? i + 1 : i};
+  if (f.eb && !(f.kappa(k, s.jll, s.ill) > 0)) {
+    s.jll = s.jl;
+    s.ill = s.il;
+  }
+  if (f.eb && !(f.kappa(k, s.jr, s.ir) > 0)) {
+    s.jr = j;
+    s.ir = i;
+  }
+  return s;
 }
 
 // Faces of direction d: the low faces of the interior cells plus the last high face.
@@ -72,16 +106,30 @@ inline Box face_box(const Grid& g, int d) {
   return b;
 }
 
-// The acceleration of the momentum density of cell (k, j, i): its shares of its open faces'
-// impulses (a wall carries none: it holds the material through the mass flux it stops).
-KOKKOS_INLINE_FUNCTION void cell_acceleration(const Array4& W, const Array3& Ax, const Array3& Ay, const Faces& f,
-                                              const int k, const int j, const int i, Real& ax, Real& ay) {
+// Which of a cell's faces count in a sum over its faces.
+enum class FaceSet { All, Implicit, Explicit };
+
+// The acceleration of the momentum density of cell (k, j, i) from its open faces (a wall carries
+// none: it holds the material through the mass flux it stops). Faces of the pressure solve (Mx, My
+// = 1): the cell's share of the face's impulse A, in proportion to mass. The others: its own push,
+// A as the face's left cell, B as its right (kernels/allspeed.hpp), per unit cell volume.
+KOKKOS_INLINE_FUNCTION void cell_acceleration(const Array4& W, const Array3& Ax, const Array3& Ay, const Array3& Bx,
+                                              const Array3& By, const Array3& Mx, const Array3& My, const Faces& f,
+                                              const FaceSet set, const int k, const int j, const int i, Real& ax,
+                                              Real& ay) {
   const Real Phi = W(wPhi, k, j, i), kap = f.volume(k, j, i);
-  const auto share = [&](int kk, int jj, int ii) { return impulse_share(Phi, kap, W(wPhi, kk, jj, ii), f.volume(kk, jj, ii)); };
-  ax = f.aperture(0, k, j, i) * Ax(k, j, i) * share(k, j, i - 1) +
-       f.aperture(0, k, j, i + 1) * Ax(k, j, i + 1) * share(k, j, i + 1);
-  ay = f.aperture(1, k, j, i) * Ay(k, j, i) * share(k, j - 1, i) +
-       f.aperture(1, k, j + 1, i) * Ay(k, j + 1, i) * share(k, j + 1, i);
+  // side s = -1: the cell is the face's right cell; s = +1: its left cell.
+  const auto part = [&](const Array3& A, const Array3& B, const Array3& M, int d, int s) {
+    const int jf = d == 1 && s > 0 ? j + 1 : j, i_f = d == 0 && s > 0 ? i + 1 : i;
+    const int jo = d == 1 ? j + s : j, io = d == 0 ? i + s : i;
+    const bool implicit = M(k, jf, i_f) > 0;
+    if ((set == FaceSet::Implicit && !implicit) || (set == FaceSet::Explicit && implicit)) return Real(0);
+    const Real ap = f.aperture(d, k, jf, i_f);
+    if (implicit) return ap * A(k, jf, i_f) * impulse_share(Phi, kap, W(wPhi, k, jo, io), f.volume(k, jo, io));
+    return kap > 0 ? ap * (s > 0 ? A(k, jf, i_f) : B(k, jf, i_f)) / kap : Real(0);
+  };
+  ax = part(Ax, Bx, Mx, 0, -1) + part(Ax, Bx, Mx, 0, 1);
+  ay = part(Ay, By, My, 1, -1) + part(Ay, By, My, 1, 1);
 }
 
 }  // namespace gf::allspeed

@@ -9,8 +9,11 @@
 namespace gf {
 
 using namespace flow;
+using allspeed::FaceSet;
 using allspeed::Faces;
 using allspeed::face_box;
+using allspeed::face_stencil;
+using allspeed::FaceStencil;
 using allspeed::plane_faces;
 
 template <bool kSeg>
@@ -24,6 +27,14 @@ FlowAllSpeedStep<kSeg>::FlowAllSpeedStep(const FlowSetup& setup, const EBGeometr
   P_ = Array4("allspeed_p", 2, nk, nj, ni);
   Ax_ = Array3("allspeed_ax", nk, nj, ni);
   Ay_ = Array3("allspeed_ay", nk, nj, ni);
+  Bx_ = Array3("allspeed_bx", nk, nj, ni);
+  By_ = Array3("allspeed_by", nk, nj, ni);
+  if (kSeg) {
+    Qx_ = Array3("allspeed_qx", nk, nj, ni);
+    Qy_ = Array3("allspeed_qy", nk, nj, ni);
+  }
+  Mx_ = Array3("allspeed_mx", nk, nj, ni);
+  My_ = Array3("allspeed_my", nk, nj, ni);
   Ex_ = Array3("allspeed_ex", nk, nj, ni);
   Ey_ = Array3("allspeed_ey", nk, nj, ni);
   Gx_ = Array4("allspeed_gx", 5, nk, nj, ni);
@@ -40,13 +51,14 @@ FlowAllSpeedStep<kSeg>::FlowAllSpeedStep(const FlowSetup& setup, const EBGeometr
 
 template <bool kSeg>
 Real FlowAllSpeedStep<kSeg>::stable_dt(const Array4& W) const {
+  classify_faces(W, W, wP, 0);  // every face explicit: gravity on the mean, never less
   face_accelerations(W, W, wP);
   const Grid g = setup_.grid;
   const Real S0 = kSeg ? setup_.S0 : Real(0), cfl = setup_.cfl, vac = setup_.Phi_vacuum;
   const Real gx = setup_.gravity[0], gy = setup_.gravity[1], Phi0 = setup_.material.Phi0;
   const Real gabs = kmath::sqrt(gx * gx + gy * gy);
   const Material mat = setup_.material;
-  const Array3 Ax = Ax_, Ay = Ay_;
+  const Array3 Ax = Ax_, Ay = Ay_, Bx = Bx_, By = By_, Mx = Mx_, My = My_;
   const Faces pf = plane_faces(setup_, eb_);
   Real rate = 0;
   par_reduce("allspeed_stable_dt", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i, Real& r) {
@@ -78,7 +90,7 @@ Real FlowAllSpeedStep<kSeg>::stable_dt(const Array4& W) const {
     const bool dilute = Phi < Phi0;
     const Real fall = g_main != 0 && Phi_below >= Phi0 ? Real(1) : Real(2);
     Real ax, ay;
-    cell_acceleration(W, Ax, Ay, pf, k, j, i, ax, ay);
+    cell_acceleration(W, Ax, Ay, Bx, By, Mx, My, pf, FaceSet::All, k, j, i, ax, ay);
     ax = dilute ? fall * kmath::fabs(gx) : kmath::fabs(ax) / Phi;
     ay = dilute ? fall * kmath::fabs(gy) : kmath::fabs(ay) / Phi;
     const Real a = (g.nx > 1 ? ax / g.dx : Real(0)) + (g.ny > 1 ? ay / g.dy : Real(0));
@@ -88,32 +100,87 @@ Real FlowAllSpeedStep<kSeg>::stable_dt(const Array4& W) const {
 }
 
 template <bool kSeg>
-void FlowAllSpeedStep<kSeg>::face_accelerations(const Array4& W, const Array4& P, const int pc) const {
+void FlowAllSpeedStep<kSeg>::classify_faces(const Array4& W, const Array4& P, const int pc, const Real dt) const {
   const Grid g = setup_.grid;
   const Faces pf = plane_faces(setup_, eb_);
-  const Real gx = setup_.gravity[0], gy = setup_.gravity[1], vac = setup_.Phi_vacuum;
-  const Array3 Ax = Ax_, Ay = Ay_;
-  par_for("allspeed_face_acceleration_x", face_box(g, 0), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    Ax(k, j, i) = !(pf.aperture(0, k, j, i) > 0) ? Real(0)
-                                        : face_acceleration(W(wPhi, k, j, i - 1), W(wPhi, k, j, i), P(pc, k, j, i - 1),
-                                                            P(pc, k, j, i), gx, g.dx, vac);
+  const Material mat = setup_.material;
+  const Array3 Mx = Mx_, My = My_;
+  const Real wx = dt * dt / (g.dx * g.dx), wy = dt * dt / (g.dy * g.dy);
+  const auto compliance = KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    return pressure_compliance(W(wPhi, k, j, i), P(pc, k, j, i), W(wT, k, j, i), phimax(W(wC, k, j, i), mat.packing),
+                               mat.Phi0, mat.T0);
+  };
+  par_for("allspeed_classify_faces_x", face_box(g, 0), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    Mx(k, j, i) = pf.aperture(0, k, j, i) > 0 && pressure_solve_face(compliance(k, j, i - 1), compliance(k, j, i), wx)
+                      ? Real(1) : Real(0);
   });
-  par_for("allspeed_face_acceleration_y", face_box(g, 1), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    Ay(k, j, i) = !(pf.aperture(1, k, j, i) > 0) ? Real(0)
-                                        : face_acceleration(W(wPhi, k, j - 1, i), W(wPhi, k, j, i), P(pc, k, j - 1, i),
-                                                            P(pc, k, j, i), gy, g.dy, vac);
+  par_for("allspeed_classify_faces_y", face_box(g, 1), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    My(k, j, i) = pf.aperture(1, k, j, i) > 0 && pressure_solve_face(compliance(k, j - 1, i), compliance(k, j, i), wy)
+                      ? Real(1) : Real(0);
   });
 }
 
 template <bool kSeg>
-void FlowAllSpeedStep<kSeg>::add_cell_acceleration(const Array4& W, const Array4& U, const Real scale) const {
-  const Array3 Ax = Ax_, Ay = Ay_;
+void FlowAllSpeedStep<kSeg>::face_accelerations(const Array4& W, const Array4& P, const int pc) const {
+  const Grid g = setup_.grid;
+  const Faces pf = plane_faces(setup_, eb_);
+  const Real gx = setup_.gravity[0], gy = setup_.gravity[1], vac = setup_.Phi_vacuum, Phi0 = setup_.material.Phi0;
+  const Array3 Ax = Ax_, Ay = Ay_, Bx = Bx_, By = By_, Mx = Mx_, My = My_;
+  // The solve's faces: the face acceleration (A). The others: the left cell's push (A), the right's (B).
+  const auto face = KOKKOS_LAMBDA(const Array3& A, const Array3& B, const Array3& M, const int d, const Real gd,
+                                  const Real h, const int k, const int j, const int i) {
+    const int jl = d == 0 ? j : j - 1, il = d == 0 ? i - 1 : i;
+    const Real PL = W(wPhi, k, jl, il), PR = W(wPhi, k, j, i), pL = P(pc, k, jl, il), pR = P(pc, k, j, i);
+    if (!(pf.aperture(d, k, j, i) > 0)) {
+      A(k, j, i) = 0;
+      B(k, j, i) = 0;
+    } else if (M(k, j, i) > 0) {
+      A(k, j, i) = face_acceleration(PL, PR, pL, pR, gd, h, vac);
+      B(k, j, i) = 0;
+    } else if (free_surface(PL, PR, Phi0) && !(W(wUx + d, k, j, i) < W(wUx + d, k, jl, il))) {
+      const Real p_f = explicit_face_pressure(PL, PR, pL, pR, gd, h);
+      A(k, j, i) = explicit_face_push_left(PL, pL, p_f, gd, h);
+      B(k, j, i) = explicit_face_push_right(PR, pR, p_f, gd, h);
+    } else {  // shared by mass, as the solve's faces (split, a bed at 100 g broke up, and a landing
+              // layer fell into the bed under it unchecked, beyond Phimax)
+      const Real a = explicit_face_acceleration(PL, PR, pL, pR, gd, h);
+      const Real kL = pf.volume(k, jl, il), kR = pf.volume(k, j, i);
+      A(k, j, i) = a * kL * impulse_share(PL, kL, PR, kR);
+      B(k, j, i) = a * kR * impulse_share(PR, kR, PL, kL);
+    }
+  };
+  par_for("allspeed_face_acceleration_x", face_box(g, 0), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    face(Ax, Bx, Mx, 0, gx, g.dx, k, j, i);
+  });
+  par_for("allspeed_face_acceleration_y", face_box(g, 1), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    face(Ay, By, My, 1, gy, g.dy, k, j, i);
+  });
+}
+
+template <bool kSeg>
+void FlowAllSpeedStep<kSeg>::segregation_speeds(const Array4& W) const {
+  if (!kSeg) return;
+  const Grid g = setup_.grid;
+  const Real S0 = setup_.S0, gx = setup_.gravity[0], gy = setup_.gravity[1];
+  const Array3 Qx = Qx_, Qy = Qy_;
+  par_for("allspeed_segregation_speed_x", face_box(g, 0), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    Qx(k, j, i) = segregation_q_n(S0, min2(W(wT, k, j, i - 1), W(wT, k, j, i)), gx);
+  });
+  par_for("allspeed_segregation_speed_y", face_box(g, 1), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    Qy(k, j, i) = segregation_q_n(S0, min2(W(wT, k, j - 1, i), W(wT, k, j, i)), gy);
+  });
+}
+
+template <bool kSeg>
+void FlowAllSpeedStep<kSeg>::add_cell_acceleration(const Array4& W, const Array4& U, const Real scale,
+                                                   const FaceSet set) const {
+  const Array3 Ax = Ax_, Ay = Ay_, Bx = Bx_, By = By_, Mx = Mx_, My = My_;
   const Real vac = setup_.Phi_vacuum;
   const Faces pf = plane_faces(setup_, eb_);
   par_for("allspeed_add_acceleration", setup_.grid.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
     if (!(W(wPhi, k, j, i) > vac)) return;
     Real ax, ay;
-    cell_acceleration(W, Ax, Ay, pf, k, j, i, ax, ay);
+    cell_acceleration(W, Ax, Ay, Bx, By, Mx, My, pf, set, k, j, i, ax, ay);
     U(kMx, k, j, i) += scale * ax;
     U(kMy, k, j, i) += scale * ay;
   });
@@ -124,24 +191,29 @@ void FlowAllSpeedStep<kSeg>::explicit_mass_flux(const Array4& W, const Real dt) 
   const Grid g = setup_.grid;
   const Faces pf = plane_faces(setup_, eb_);
   const Real gx = setup_.gravity[0], gy = setup_.gravity[1], vac = setup_.Phi_vacuum;
-  const Array3 Ex = Ex_, Ey = Ey_, b = b_;
-  par_for("allspeed_explicit_flux_x", face_box(g, 0), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    if (!(pf.aperture(0, k, j, i) > 0)) {
-      Ex(k, j, i) = 0;
+  const Array3 Ex = Ex_, Ey = Ey_, b = b_, Mx = Mx_, My = My_;
+  const Limiter lim = setup_.limiter;
+  // Advection by the face-mean velocity with the upwind side's MUSCL Phi (first order, the dust a
+  // drum's rising surface shed by numerical diffusion filled the drum above it within a second),
+  // plus gravity on the pressure solve's faces (an explicit face's went to the momentum,
+  // FaceSet::Explicit).
+  const auto face = KOKKOS_LAMBDA(const Array3& E, const Array3& M, const int d, const Real gd, const int k,
+                                  const int j, const int i) {
+    if (!(pf.aperture(d, k, j, i) > 0)) {
+      E(k, j, i) = 0;
       return;
     }
-    const Real PL = W(wPhi, k, j, i - 1), PR = W(wPhi, k, j, i);
-    Ex(k, j, i) = upwind_mass_flux(PL, PR, Real(0.5) * (W(wUx, k, j, i - 1) + W(wUx, k, j, i))) +
-                  dt * gravity_face_Phi(PL, PR, gx, vac) * gx;
+    const FaceStencil st = face_stencil(pf, d, k, j, i);
+    const Real PL = W(wPhi, k, st.jl, st.il), PR = W(wPhi, k, j, i);
+    const FaceStates s = muscl_face(W(wPhi, k, st.jll, st.ill), PL, PR, W(wPhi, k, st.jr, st.ir), lim);
+    const Real u_f = Real(0.5) * (W(wUx + d, k, st.jl, st.il) + W(wUx + d, k, j, i));
+    E(k, j, i) = upwind_mass_flux(PL, PR, s.left, s.right, u_f, vac) + M(k, j, i) * dt * gravity_face_Phi(PL, PR, gd, vac) * gd;
+  };
+  par_for("allspeed_explicit_flux_x", face_box(g, 0), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    face(Ex, Mx, 0, gx, k, j, i);
   });
   par_for("allspeed_explicit_flux_y", face_box(g, 1), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    if (!(pf.aperture(1, k, j, i) > 0)) {
-      Ey(k, j, i) = 0;
-      return;
-    }
-    const Real PL = W(wPhi, k, j - 1, i), PR = W(wPhi, k, j, i);
-    Ey(k, j, i) = upwind_mass_flux(PL, PR, Real(0.5) * (W(wUy, k, j - 1, i) + W(wUy, k, j, i))) +
-                  dt * gravity_face_Phi(PL, PR, gy, vac) * gy;
+    face(Ey, My, 1, gy, k, j, i);
   });
   const Real cx = dt / g.dx, cy = dt / g.dy;
   par_for("allspeed_rhs", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
@@ -157,55 +229,49 @@ void FlowAllSpeedStep<kSeg>::conservative_update(const Array4& W, const Array4& 
   const Grid g = setup_.grid;
   const Faces pf = plane_faces(setup_, eb_);
   const Array4 P = P_, Gx = Gx_, Gy = Gy_;
-  const Array3 Ex = Ex_, Ey = Ey_, Ax = Ax_, Ay = Ay_;
-  const Real S0 = setup_.S0, gx = setup_.gravity[0], gy = setup_.gravity[1], vac = setup_.Phi_vacuum;
+  const Array3 Ex = Ex_, Ey = Ey_, Ax = Ax_, Ay = Ay_, Bx = Bx_, By = By_, Mx = Mx_, My = My_, Qx = Qx_, Qy = Qy_;
+  const Real vac = setup_.Phi_vacuum;
   const Limiter lim = setup_.limiter;
-  // Face fluxes of Phi, Phi T (T upwind), phi (c upwind plus segregation) and momentum (the upwind
-  // side's MUSCL velocity) through the low face of (k, j, i) in direction d, from the left cell L
+  // Face fluxes of Phi, Phi T, phi (plus segregation) and momentum (the upwind side's MUSCL T, c
+  // and velocity; first order, c spread as far as the explicit scheme's c at half its grid) through the low face of (k, j, i) in direction d, from the left cell L
   // to (k, j, i). Momentum rides on the same mass flux as Phi: a cell that fills takes the
   // velocity of what flows in (advected by the predicted flux instead, the momentum reaching a
   // nearly empty cell did not match its mass, and dust above a bed shot up at metres per second).
-  const auto face = KOKKOS_LAMBDA(const Array4& G, const Array3& E, const int d, const Real gd, const Real h,
-                                  const int k, const int j, const int i) {
+  const auto face = KOKKOS_LAMBDA(const Array4& G, const Array3& E, const Array3& M, const Array3& Q, const int d,
+                                  const Real h, const int k, const int j, const int i) {
     const Real ap = pf.aperture(d, k, j, i);
     if (!(ap > 0)) {
       for (int c = 0; c < 5; ++c) G(c, k, j, i) = 0;
       return;
     }
-    const int jl = d == 0 ? j : j - 1, il = d == 0 ? i - 1 : i;
-    int jll = d == 0 ? j : j - 2, ill = d == 0 ? i - 2 : i;
-    int jr = d == 0 ? j : j + 1, ir = d == 0 ? i + 1 : i;
-    // A covered outer stencil cell: one-sided (its slope is zero), as the explicit reconstruction.
-    if (pf.eb && !(pf.kappa(k, jll, ill) > 0)) {
-      jll = jl;
-      ill = il;
-    }
-    if (pf.eb && !(pf.kappa(k, jr, ir) > 0)) {
-      jr = j;
-      ir = i;
-    }
-    // Per unit face length times the aperture: the flux through the open part of the face.
-    const Real F = ap * (E(k, j, i) - dt * (P(0, k, j, i) - P(0, k, jl, il)) / h);
-    G(0, k, j, i) = F;
-    G(1, k, j, i) = F * (F >= 0 ? W(wT, k, jl, il) : W(wT, k, j, i));
+    const FaceStencil st = face_stencil(pf, d, k, j, i);
+    const int jl = st.jl, il = st.il;
+    const auto muscl = [&](const int v) {
+      return muscl_face(W(v, k, st.jll, st.ill), W(v, k, jl, il), W(v, k, j, i), W(v, k, st.jr, st.ir), lim);
+    };
+    // Per unit face length; times the aperture, the flux through the open part of the face.
+    const Real F = E(k, j, i) - M(k, j, i) * dt * (P(0, k, j, i) - P(0, k, jl, il)) / h;
+    G(0, k, j, i) = ap * F;
+    const FaceStates sT = muscl(wT);
+    G(1, k, j, i) = ap * F * (F >= 0 ? sT.left : sT.right);
     for (int c = 0; c < 2; ++c) {
-      const int v = wUx + c;
-      const FaceStates s = muscl_face(W(v, k, jll, ill), W(v, k, jl, il), W(v, k, j, i), W(v, k, jr, ir), lim);
-      G(3 + c, k, j, i) = F * (F >= 0 ? s.left : s.right);
+      const FaceStates s = muscl(wUx + c);
+      G(3 + c, k, j, i) = ap * F * (F >= 0 ? s.left : s.right);
     }
     if (kSeg) {  // not if constexpr: CUDA rejects a capture first made inside one
+      // The segregation flux too crosses only the open part of a cut face.
       const Real Phi_f = min2(W(wPhi, k, jl, il), W(wPhi, k, j, i));
-      const Real q_n = segregation_q_n(S0, min2(W(wT, k, jl, il), W(wT, k, j, i)), gd);
-      G(2, k, j, i) = segregation_face_flux(F, W(wC, k, jl, il), W(wC, k, j, i), Phi_f, q_n);
+      const FaceStates sc = muscl(wC);
+      G(2, k, j, i) = ap * segregation_face_flux(F, sc.left, sc.right, Phi_f, Q(k, j, i));
     } else {
       G(2, k, j, i) = 0;
     }
   };
   par_for("allspeed_fluxes_x", face_box(g, 0), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    face(Gx, Ex, 0, gx, g.dx, k, j, i);
+    face(Gx, Ex, Mx, Qx, 0, g.dx, k, j, i);
   });
   par_for("allspeed_fluxes_y", face_box(g, 1), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    face(Gy, Ey, 1, gy, g.dy, k, j, i);
+    face(Gy, Ey, My, Qy, 1, g.dy, k, j, i);
   });
   const Real cx = dt / g.dx, cy = dt / g.dy;
   par_for("allspeed_conservative_update", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
@@ -220,7 +286,8 @@ void FlowAllSpeedStep<kSeg>::conservative_update(const Array4& W, const Array4& 
     U(kPT, k, j, i) = filled ? U(kPT, k, j, i) - d[1] : Real(0);
     if constexpr (kSeg) U(kSmall, k, j, i) -= d[2];
     Real ax, ay;
-    cell_acceleration(W, Ax, Ay, pf, k, j, i, ax, ay);  // shares by Phi^n, as in the predictor
+    // The pressure solve's faces, shared by Phi^n as in the predictor (the explicit ones acted there).
+    cell_acceleration(W, Ax, Ay, Bx, By, Mx, My, pf, FaceSet::Implicit, k, j, i, ax, ay);
     U(kMx, k, j, i) = filled ? U(kMx, k, j, i) - d[3] + dt * ax : Real(0);
     U(kMy, k, j, i) = filled ? U(kMy, k, j, i) - d[4] + dt * ay : Real(0);
   });

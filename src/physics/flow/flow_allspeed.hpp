@@ -4,30 +4,42 @@
 // material's speed and acceleration, not the packed bed's sound speed.
 //
 // One step n -> n+1 (FlowScene::advance calls the stages in this order):
-//  1. A^n: the face accelerations a_f = Phi_f^g g_f - grad_f p^n (kernels/allspeed.hpp), each
-//     face's impulse shared by its two cells in proportion to their mass.
+//  0. Which faces the pressure solve takes: those whose sound the step does not resolve on either
+//     side (acoustic CFL >= 0.1 in both cells: the packed bed, a hot gas at a large step). The
+//     others (the free surface, dust, a dilute flow) are explicit: pressure and gravity act on the
+//     momentum only, as in the explicit scheme, and mass crosses them by advection alone, so the
+//     yield stress that holds the momentum holds the mass too (kernels/allspeed.hpp).
+//  1. A^n: the face accelerations a_f = Phi_f^g g_f - grad_f p^n, each face's impulse shared by its
+//     two cells in proportion to their mass; an explicit free-surface face pushes each cell
+//     against its face pressure, which is 0 at a free surface.
 //  2. The viscous solve on u^n + dt A^n / Phi (it sees the whole acceleration; Basilisk's centred
-//     solver does the same), after which dt A^n is taken out again: the predicted velocity u^v.
+//     solver does the same), after which dt A^n of the pressure solve's faces is taken out again:
+//     the predicted velocity u^v. Without viscosity only the explicit faces' part is added.
 //  3. Pressure: the face mass flux F_f = E_f - dt grad_f p with the explicit part
-//     E_f = Phi_up u^v_f + dt Phi_f^g g_f and Phi^{n+1} = Phi_eos(p^{n+1}; T, c) in every cell gives
+//     E_f = Phi_f u^v_f + dt Phi_f^g g_f (the upwind side's MUSCL Phi; gravity only on the solve's
+//     faces) and Phi^{n+1} = Phi_eos(p^{n+1}; T, c) in every cell gives
 //       Phi_eos(p_i) + sum_f w_f (p_i - p_j) = b_i,   w_f = dt^2 A_f / (V h_f),
 //       b_i = Phi_i^n - (dt / V) sum_f A_f E_f,
 //     a monotone concave diagonal plus a symmetric M-matrix (Casulli and Zanolli's mildly nonlinear
-//     system). Newton from p^n on the diagonal, each step one MG-preconditioned CG solve; p >= 0 is
-//     kept by projection, and a cold cell at p = 0 with room below Phi0 stays pressureless (the EOS
-//     is set-valued there: complementarity). Rows whose diagonal dwarfs their couplings (those
-//     pressureless cells, and cells with T ~ 0 where dPhi/dp ~ 1/T) are solved locally and taken
-//     out of the CG system, which keeps the multigrid's coefficient contrast bounded.
-//  4. Conservative update: Phi, Phi T, phi and the momentum by the same face fluxes F (T, c and the
-//     MUSCL velocity upwind; phi plus the Godunov segregation flux), the momentum plus dt A^{n+1}.
-//     Phi >= 0 and Phi < Phimax hold through the EOS inverse, to the Newton tolerance, for any dt:
-//     no clipping.
+//     system; explicit faces couple nothing). Newton from p^n on the diagonal, each step one
+//     MG-preconditioned CG solve; p >= 0 is kept by projection, and a cold cell at p = 0 with room
+//     below Phi0 stays pressureless (the EOS is set-valued there: complementarity). Rows whose
+//     diagonal dwarfs their couplings (those pressureless cells, and cells with T ~ 0 where dPhi/dp
+//     ~ 1/T) are solved locally and taken out of the CG system, which keeps the multigrid's
+//     coefficient contrast bounded.
+//  4. Conservative update: Phi, Phi T, phi and the momentum by the same face fluxes F (the upwind
+//     side's MUSCL T, c and velocity; phi plus the Godunov segregation flux at the T of the step's
+//     start), the momentum plus dt A^{n+1} of the solve's faces. Phi >= 0 and Phi < Phimax hold
+//     through the EOS inverse, to the Newton tolerance, for any dt (no clipping) in the solve's
+//     cells; across explicit faces mass moves by advection under the CFL, and the run's bound
+//     check after every step (with its retries) stands behind both.
 // Plane walls, periodic boundaries and the drum's cut cells: faces count by their open aperture,
 // cells by their volume fraction (the pressure rows times it stay symmetric), the wall carries no
 // flux and no impulse (it holds the material through the mass flux it stops; the viscous solve
 // gives its friction), and small cells get the explicit scheme's state redistribution after the
 // update. Outflow boundaries are not covered (rejected).
 #include "mesh/embedded_boundary.hpp"
+#include "physics/flow/allspeed_faces.hpp"
 #include "physics/flow/flow_setup.hpp"
 #include "solvers/cell_operator.hpp"
 #include "solvers/multigrid.hpp"
@@ -53,8 +65,17 @@ class FlowAllSpeedStep {
   Real stable_dt(const Array4& W) const;
 
   // Stages (see above). W always holds the primitives of U with ghosts filled.
-  void face_accelerations(const Array4& W, const Array4& P, int p_component) const;  // a_f into Ax_, Ay_
-  void add_cell_acceleration(const Array4& W, const Array4& U, Real scale) const;    // U(m) += scale A
+  // Which faces the pressure solve takes at step dt (Mx_, My_; kernels/allspeed.hpp), from the
+  // state at the step's start. The rest of the step reads them.
+  void classify_faces(const Array4& W, const Array4& P, int p_component, Real dt) const;
+  // a_f into Ax_, Ay_, the explicit faces' pushes into Ax_, Bx_, Ay_, By_ (after classify_faces).
+  void face_accelerations(const Array4& W, const Array4& P, int p_component) const;
+  // The faces' segregation speeds q_n from W's T (the step's start, as the explicit scheme's
+  // hyperbolic stage sees it: the T after the viscous and conduction solve is not yet relaxed by the
+  // step's heating and dissipation). Without segregation: nothing.
+  void segregation_speeds(const Array4& W) const;
+  // U(m) += scale A over the faces of the set (allspeed_faces.hpp).
+  void add_cell_acceleration(const Array4& W, const Array4& U, Real scale, allspeed::FaceSet set) const;
   void explicit_mass_flux(const Array4& W, Real dt) const;  // E_f and b
   PressureStepStats solve_pressure(const Array4& W, Real dt);  // p^{n+1} into pressure()
   void conservative_update(const Array4& W, const Array4& U, Real dt) const;
@@ -86,7 +107,10 @@ class FlowAllSpeedStep {
   EBGeometry eb_;
   Array4 P_;                // pressure unknown and the T it holds (prepare_pressure)
   mutable bool pressure_known_ = false;
-  Array3 Ax_, Ay_;          // face accelerations (low face of each cell)
+  Array3 Ax_, Ay_;          // face accelerations (low face of each cell); explicit faces: the left cell's push
+  Array3 Bx_, By_;          // explicit faces: the right cell's push
+  Array3 Mx_, My_;          // 1: face of the pressure solve; 0: explicit (momentum only)
+  Array3 Qx_, Qy_;          // segregation speeds q_n of the faces (segregation_speeds)
   Array3 Ex_, Ey_;          // explicit mass flux parts
   Array4 Gx_, Gy_;          // face fluxes of Phi, Phi T, phi, Phi u_x, Phi u_y
   Array3 b_, r_, a_, dp_;   // Newton: rhs b, residual, dPhi/dp, correction

@@ -17,7 +17,7 @@ namespace gf {
 using namespace flow;
 using allspeed::Faces;
 using allspeed::face_box;
-using allspeed::plane_faces;
+using allspeed::pressure_faces;
 
 namespace {
 
@@ -69,7 +69,7 @@ template <bool kSeg>
 typename FlowAllSpeedStep<kSeg>::NewtonResidual FlowAllSpeedStep<kSeg>::newton_residual(const Array4& W,
                                                                                         const Real p_scale) const {
   const Grid g = setup_.grid;
-  const Faces pf = plane_faces(setup_, eb_);
+  const Faces pf = pressure_faces(setup_, eb_, Mx_, My_);
   const Material mat = setup_.material;
   const Array4 P = P_;
   const Array3 b = b_, r = r_, a = a_, dp = dp_;
@@ -137,7 +137,7 @@ typename FlowAllSpeedStep<kSeg>::NewtonResidual FlowAllSpeedStep<kSeg>::newton_r
 template <bool kSeg>
 void FlowAllSpeedStep<kSeg>::assemble_newton_system() const {
   const Grid g = setup_.grid;
-  const Faces pf = plane_faces(setup_, eb_);
+  const Faces pf = pressure_faces(setup_, eb_, Mx_, My_);
   const IArray3 local = local_;
   const Array3 opa = op_.a, opx = op_.wx, opy = op_.wy, a = a_, r = r_, dp = dp_, rhs = rhs_;
   const Real wx = wx_, wy = wy_;
@@ -236,7 +236,7 @@ PressureStepStats FlowAllSpeedStep<kSeg>::solve_pressure(const Array4& W, const 
   if (res.min_pressureless_Phi < -tol) {
     const IArray3 local = local_;
     const Array3 r = r_, b = b_;
-    const Faces pf = plane_faces(setup_, eb_);
+    const Faces pf = pressure_faces(setup_, eb_, Mx_, My_);
     const auto cell = first_cell_where("allspeed_emptied_cell", g, KOKKOS_LAMBDA(const int k, const int j, const int i) {
       return local(k, j, i) == 2 && pf.volume(k, j, i) >= Real(0.5) && r(k, j, i) < -tol;
     });

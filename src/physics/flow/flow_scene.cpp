@@ -370,12 +370,17 @@ template <bool kSeg>
 void FlowScene<kSeg>::advance_implicit_pressure(Real dt) {
   FlowAllSpeedStep<kSeg>& as = *allspeed_;
   const Array4 U = state_.U;
-  if (viscous_) {
+  update_primitives();
+  as.prepare_pressure(W_);
+  as.classify_faces(W_, as.pressure(), 0, dt);
+  as.face_accelerations(W_, as.pressure(), 0);  // A^n
+  as.segregation_speeds(W_);
+  if (!viscous_) {
+    as.add_cell_acceleration(W_, U, dt, allspeed::FaceSet::Explicit);
+    fill(U);
+  } else {
     ScopedPhase phase("implicit_viscous");
-    update_primitives();
-    as.prepare_pressure(W_);
-    as.face_accelerations(W_, as.pressure(), 0);  // A^n: the viscous solve sees the whole acceleration
-    as.add_cell_acceleration(W_, U, dt);
+    as.add_cell_acceleration(W_, U, dt, allspeed::FaceSet::All);  // the viscous solve sees it all
     fill(U);
     update_primitives();
     const auto st = viscous_->solve(U, W_, dt);
@@ -383,7 +388,8 @@ void FlowScene<kSeg>::advance_implicit_pressure(Real dt) {
     stats_.viscous_residual = st.viscous_residual;
     stats_.conduction_iterations = st.conduction_iterations;
     stats_.conduction_residual = st.conduction_residual;
-    as.add_cell_acceleration(W_, U, -dt);  // W_ still holds Phi^n: the same cells as before the solve
+    // The pressure solve's part out again (W_ still holds Phi^n: the same faces as before the solve).
+    as.add_cell_acceleration(W_, U, -dt, allspeed::FaceSet::Implicit);
     fill(U);
   }
   {

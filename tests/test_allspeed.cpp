@@ -1,5 +1,5 @@
 // The all-speed pressure step (flow.pressure = "implicit", src/physics/flow/flow_allspeed.hpp):
-// the inverse EOS's slope, the acoustic damping of backward Euler at large acoustic CFL, first-order
+// the inverse EOS's slope, which faces the solve takes and the explicit faces' balance, the acoustic damping of backward Euler at large acoustic CFL, first-order
 // convergence at CFL <= 1, rest of its discrete lithostatic state at 100x the explicit step, a
 // settling bed, and the drum's cut cells.
 #include <gtest/gtest.h>
@@ -10,6 +10,7 @@
 
 #include "core/errors.hpp"
 #include "flow_test_util.hpp"
+#include "kernels/allspeed.hpp"
 #include "kernels/closures.hpp"
 #include "kernels/eos_inverse.hpp"
 #include "mesh/fields.hpp"
@@ -51,6 +52,47 @@ double acoustic_energy(gf::Scene& s, double Phi_mean, double c2) {
 // Backward Euler multiplies the acoustic energy of a mode by 1 / (1 + (c k dt)^2) per step (for the
 // wave system solved with the new pressure, ../shared/ALLSPEED.md). The discrete wavenumber of the
 // step's operators is within 1% of k for this mode.
+// Which faces the pressure solve takes: both cells' sound unresolved by the step (acoustic CFL
+// c dt / h >= 0.1, c^2 = dp/dPhi); a pressureless cell (p = T = 0 below Phi0) has no sound at all.
+TEST(AllSpeedFaces, TheSolveTakesOnlyFacesWhoseSoundTheStepDoesNotResolve) {
+  const double Pm = 0.632, Phi0 = 0.56, T0 = 0.1, h = 0.01;
+  const double p = 0.3, T = 0;  // a cold packed bed
+  const double a = gf::pressure_compliance(0.6, p, T, Pm, Phi0, T0);
+  EXPECT_EQ(a, gf::dPhi_dpressure(p, T, Pm, Phi0, T0));
+  const double c = 1 / std::sqrt(a);
+  const auto takes = [&](double cfl_L, double cfl_R) {
+    const double dt = 0.1 * h / c;  // acoustic CFL 0.1 at this dt, for a cell of the bed's sound speed
+    return gf::pressure_solve_face(a / (cfl_L * cfl_L / 0.01), a / (cfl_R * cfl_R / 0.01), dt * dt / (h * h));
+  };
+  EXPECT_TRUE(takes(0.11, 5.0));
+  EXPECT_FALSE(takes(0.09, 5.0));
+  EXPECT_FALSE(takes(5.0, 0.09));
+  const double free_cell = gf::pressure_compliance(0.3, 0, 0, Pm, Phi0, T0);
+  EXPECT_FALSE(gf::pressure_solve_face(a, free_cell, 1e6));  // no step resolves "no sound" away
+  EXPECT_LT(gf::pressure_compliance(0.3, 1e-3, 1e-2, Pm, Phi0, T0), 1e300);  // a hot dilute cell has sound
+}
+
+// A face outside the solve pushes its two cells against a face pressure: both pushes vanish in the
+// discrete lithostatic balance p_L - p_R = |g| h (Phi_L + Phi_R) / 2; under an empty cell a dense
+// one rests with half its weight at its centre, and a free surface pushes the empty side not at all.
+TEST(AllSpeedFaces, ExplicitFacePushesVanishInTheDiscreteBalance) {
+  const double g = -9.81, h = 0.004, PL = 0.61, PR = 0.6, pR = 0.2;
+  const double pL = pR + 0.5 * std::fabs(g) * h * (PL + PR);
+  const double pf = gf::explicit_face_pressure(PL, PR, pL, pR, g, h);
+  EXPECT_NEAR(gf::explicit_face_push_left(PL, pL, pf, g, h), 0, 1e-14);
+  EXPECT_NEAR(gf::explicit_face_push_right(PR, pR, pf, g, h), 0, 1e-14);
+  const double p_top = 0.5 * std::fabs(g) * h * PL;  // a dense cell under vacuum
+  const double pf0 = gf::explicit_face_pressure(PL, 0, p_top, 0, g, h);
+  EXPECT_EQ(pf0, 0);
+  EXPECT_NEAR(gf::explicit_face_push_left(PL, p_top, pf0, g, h), 0, 1e-14);
+  EXPECT_EQ(gf::explicit_face_push_right(0, 0, pf0, g, h), 0);
+  // Sideways (g_d = 0) against dust: the dense cell takes the whole push, the dust none.
+  const double pf_side = gf::explicit_face_pressure(PL, 0.01, 0.3, 0, 0, h);
+  EXPECT_EQ(pf_side, 0);
+  EXPECT_EQ(gf::explicit_face_push_right(0.01, 0, pf_side, 0, h), 0);
+  EXPECT_NEAR(gf::explicit_face_push_left(PL, 0.3, pf_side, 0, h), 0.3 / h, 1e-12);
+}
+
 TEST(AllSpeedAcoustic, LargeStepsAreStableAndDampLikeBackwardEuler) {
   for (const double acoustic_cfl : {10.0, 100.0}) {
     auto s = build("acoustic", {"flow.pressure=implicit"});

@@ -39,11 +39,6 @@ KOKKOS_INLINE_FUNCTION bool pressure_solve_face(Real compliance_L, Real complian
   return compliance_L <= limit && compliance_R <= limit;
 }
 
-// Normal acceleration at a face outside the pressure solve: gravity on the two cells' mean.
-KOKKOS_INLINE_FUNCTION Real explicit_face_acceleration(Real Phi_L, Real Phi_R, Real p_L, Real p_R, Real g_d, Real h) {
-  return Real(0.5) * (Phi_L + Phi_R) * g_d - (p_R - p_L) / h;
-}
-
 // A free surface: dense enough for a yield pressure (Phi >= Phi0) on one side only.
 KOKKOS_INLINE_FUNCTION bool free_surface(Real Phi_L, Real Phi_R, Real Phi0) { return (Phi_L >= Phi0) != (Phi_R >= Phi0); }
 
@@ -67,11 +62,11 @@ KOKKOS_INLINE_FUNCTION Real explicit_face_push_right(Real Phi_R, Real p_R, Real 
   return Real(0.5) * Phi_R * g_d + (p_f - p_R) / h;
 }
 
-// Normal acceleration of the momentum at the face: gravity on the face's material less the
-// pressure gradient. Zero exactly in the discrete rest state.
-KOKKOS_INLINE_FUNCTION Real face_acceleration(Real Phi_L, Real Phi_R, Real p_L, Real p_R, Real g_d, Real h,
-                                              Real Phi_vacuum) {
-  return gravity_face_Phi(Phi_L, Phi_R, g_d, Phi_vacuum) * g_d - (p_R - p_L) / h;
+// Normal acceleration of the momentum at the face: gravity on the face's material Phi_g less the
+// pressure gradient. The pressure solve's faces take Phi_g = gravity_face_Phi (zero exactly in the
+// discrete rest state), the others the two cells' mean (as the explicit scheme: never less).
+KOKKOS_INLINE_FUNCTION Real face_acceleration(Real Phi_g, Real p_L, Real p_R, Real g_d, Real h) {
+  return Phi_g * g_d - (p_R - p_L) / h;
 }
 
 // The share of a face's impulse dt a_f (per unit face volume) that goes to the momentum density of

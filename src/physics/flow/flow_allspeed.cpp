@@ -135,7 +135,7 @@ void FlowAllSpeedStep<kSeg>::face_accelerations(const Array4& W, const Array4& P
       A(k, j, i) = 0;
       B(k, j, i) = 0;
     } else if (M(k, j, i) > 0) {
-      A(k, j, i) = face_acceleration(PL, PR, pL, pR, gd, h, vac);
+      A(k, j, i) = face_acceleration(gravity_face_Phi(PL, PR, gd, vac), pL, pR, gd, h);
       B(k, j, i) = 0;
     } else if (free_surface(PL, PR, Phi0) && !(W(wUx + d, k, j, i) < W(wUx + d, k, jl, il))) {
       const Real p_f = explicit_face_pressure(PL, PR, pL, pR, gd, h);
@@ -143,7 +143,7 @@ void FlowAllSpeedStep<kSeg>::face_accelerations(const Array4& W, const Array4& P
       B(k, j, i) = explicit_face_push_right(PR, pR, p_f, gd, h);
     } else {  // shared by mass, as the solve's faces (split, a bed at 100 g broke up, and a landing
               // layer fell into the bed under it unchecked, beyond Phimax)
-      const Real a = explicit_face_acceleration(PL, PR, pL, pR, gd, h);
+      const Real a = face_acceleration(Real(0.5) * (PL + PR), pL, pR, gd, h);
       const Real kL = pf.volume(k, jl, il), kR = pf.volume(k, j, i);
       A(k, j, i) = a * kL * impulse_share(PL, kL, PR, kR);
       B(k, j, i) = a * kR * impulse_share(PR, kR, PL, kL);

@@ -188,6 +188,40 @@ TEST(FlowViscous, OperatorIsSymmetricPositiveDefiniteWithWallsAndPeriodicity) {
       }
 }
 
+// Issue 17: u_x = (-1)^i in one row, u_y = 0, uniform eta, periodic x. Each of the row's nx x faces
+// carries Dx ux = 2/dx and each of the 2 nx y faces above and below it Dy ux = 1/dy. The gradient
+// form's energy is then 2E = V eta (4 nx/dx^2 + 2 nx/dy^2); the symmetric form doubles the normal
+// part and keeps the shear part: V eta (8 nx/dx^2 + 2 nx/dy^2). Without the hourglass term the node
+// mean (Dy ux at a node = mean of +1/dy and -1/dy) missed the shear part, and this mode over a
+// resting bed cost only its x faces: in a skin of no viscosity of its own it never decayed.
+TEST(FlowViscous, SymmetricFormChargesAColumnAlternatingVelocityItsShear) {
+  double energy[2] = {0, 0};
+  for (int form = 0; form < 2; ++form) {
+    auto s = build("shear", {"grid.nx=8", "grid.ny=8", "grid.lx=0.005", "grid.ly=0.01",
+                             form == 0 ? "flow.viscous_stress=symmetric" : "flow.viscous_stress=gradient"});
+    auto& f = flow(*s);
+    gf::FlowViscousSolver v(f.setup(), gf::EBGeometry{});
+    f.update_primitives();
+    v.set_coefficients(f.primitives(), 1e300);  // no mass term: A is the viscous operator
+    const auto& g = f.state().grid;
+    gf::Array4 x("x", 2, g.nk(), g.nj(), g.ni()), Ax("Ax", 2, g.nk(), g.nj(), g.ni());
+    auto h = Kokkos::create_mirror_view(x);
+    Kokkos::deep_copy(h, 0.0);
+    const int j0 = g.ng + g.ny / 2;
+    for (int i = g.ng; i < g.ng + g.nx; ++i) h(0, 0, j0, i) = (i - g.ng) % 2 == 0 ? 1.0 : -1.0;
+    Kokkos::deep_copy(x, h);
+    v.apply_momentum(x, Ax, true);
+    energy[form] = velocity_dot(g, x, Ax);
+    if (form == 1) {
+      const double dx2 = g.dx * g.dx, dy2 = g.dy * g.dy;
+      const double ratio = (8 / dx2 + 2 / dy2) / (4 / dx2 + 2 / dy2);
+      EXPECT_GT(energy[1], 0.0);
+      EXPECT_NEAR(energy[0] / energy[1], ratio, 1e-12 * ratio)
+          << "without the hourglass term: " << 8 / dx2 / (4 / dx2 + 2 / dy2);
+    }
+  }
+}
+
 TEST(FlowViscous, DrumOperatorIsSymmetricPositiveAndItsGhostFreePathMatches) {
   for (const char* wall : {"tumbler.wall_friction=noslip", "tumbler.wall_friction=coulomb"}) {
     auto s = build("tumbler", {wall, "grid.nx=24", "grid.ny=24"});

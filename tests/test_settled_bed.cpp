@@ -122,19 +122,14 @@ TEST(FlowSettledBed, ComesToRestEverywhereAtTheIssueParameters) {
 
 // MODEL.md's defaults: with flow.T_floor 1e-12 the capped yield viscosity makes the last of the
 // settling a creep whose speed decays exponentially, with an e-folding time that grows with the
-// resolution (about 1 s at 4x16, 1.5 s at 4x32, 3.4 s at 8x64). By t = 10 s the bed and every
-// vertical velocity are below 1e-10 m/s. Not yet the skin's horizontal one (issue 17, open): on 4x16
-// it keeps u_x = +-6.0e-10 m/s alternating column by column from t = 8 s on, a checkerboard that the
-// symmetric viscous stress cannot see (its shear lives at nodes, averaged over two columns) in a
-// skin of no viscosity of its own (T 1e-21), fed during settling by the red-black smoother's error.
-TEST(FlowSettledBed, ComesToRestAtTheModelDefaultsExceptTheSkinsCheckerboard) {
+// resolution (about 1 s at 4x16, 1.5 s at 4x32, 3.4 s at 8x64). By t = 10 s every cell is below
+// 1e-10 m/s, the skin's horizontal velocity included: before the symmetric stress's hourglass term
+// the skin kept u_x = +-6.0e-10 m/s alternating column by column, a mode the node-mean shear did
+// not see, in a skin of no viscosity of its own (T 1e-21).
+TEST(FlowSettledBed, ComesToRestEverywhereAtTheModelDefaults) {
   const Settled r = settle({}, 4, 16, 0.1, 10.0);
-  EXPECT_LE(r.bed_max_speed, 1e-10);
-  EXPECT_LE(r.max_uy, 1e-10);
-  EXPECT_LE(r.max_speed, 1e-9);
-  EXPECT_LE(r.mass_spread, 1e-12);
-  EXPECT_LE(r.mass_error, 1e-12);
-  EXPECT_LT(r.max_Phi_over_Phimax, 1);
+  expect_rest(r, "4x16");
+  EXPECT_GT(r.skin_Phi, 0) << "the test needs a partly filled surface row";
 }
 
 // Issue 17: the viscous operator counted the faces between two ghost cells, which doubled the first

@@ -105,6 +105,15 @@ struct ViscousForce {
         const Real tau = w * vol * en * (dyux + dxuy);
         fx += tau * (b == 0 ? Real(1) : Real(-1)) * Real(0.5) * idy;
         fy += tau * (a == 0 ? Real(1) : Real(-1)) * Real(0.5) * idx;
+        // Hourglass part: the node's two column (row) differences of u_x (u_y) may differ; their
+        // mean above cannot see that, so a column-alternating u_x over a resting bed cost nothing
+        // (issue 17). E gains w V eta/2 ((hg/2dy)^2 + (hg/2dx)^2), which makes the (Dy ux)^2 and
+        // (Dx uy)^2 parts the compact face sums; linear fields and rigid rotation have hg = 0.
+        const Real hgx = V(0, k, jb, ia) - V(0, k, jb - 1, ia) - V(0, k, jb, ia - 1) + V(0, k, jb - 1, ia - 1);
+        const Real hgy = V(1, k, jb, ia) - V(1, k, jb - 1, ia) - V(1, k, jb, ia - 1) + V(1, k, jb - 1, ia - 1);
+        const Real corner = a == b ? Real(1) : Real(-1);  // this cell's sign in hg
+        fx += w * vol * en * hgx * corner * Real(0.25) * idy * idy;
+        fy += w * vol * en * hgy * corner * Real(0.25) * idx * idx;
       }
   }
 };

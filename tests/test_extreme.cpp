@@ -338,10 +338,20 @@ TEST(Extreme, ImplicitPressurePurePhasesStayExactlyPure) {
 
 TEST(Extreme, ImplicitPressureSharpJumpOfTheSmallParticleShare) { expect_small_particles_sink_through_the_jump("implicit"); }
 
+// The implicit step's segregation takes substeps of its own CFL: at 100x S0 several per step, with
+// 0 <= phi <= Phi after every step and the small mass kept (run_checked).
 TEST(Extreme, ImplicitPressureSegregationHundredTimesTheDefaultStrength) {
   Case c = load("segregation-packing", {"segregation.S0=150", "grid.ny=16", "flow.pressure=implicit"});
-  const RunRecord r = run_checked<true>(c, 300);
-  std::printf("S0 x100, implicit pressure: %lld steps to t = %.3e s, dt %.3e s\n", r.steps, c.scene->state().time, r.dt.back());
+  double most_substeps = 0;
+  const RunRecord r = run_checked<true>(c, 300, [&](const gf::FlowScene<true>& f) {
+    const auto names = f.extra_columns();
+    const auto values = f.extra_values();
+    for (std::size_t n = 0; n < names.size(); ++n)
+      if (names[n] == "segregation_substeps") most_substeps = std::max(most_substeps, values[n]);
+  });
+  std::printf("S0 x100, implicit pressure: %lld steps to t = %.3e s, dt %.3e s, up to %g segregation substeps\n",
+              r.steps, c.scene->state().time, r.dt.back(), most_substeps);
+  EXPECT_GT(most_substeps, 1.0);
 }
 
 TEST(Extreme, SegregationHundredTimesTheDefaultStrength) {

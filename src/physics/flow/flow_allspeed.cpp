@@ -54,9 +54,8 @@ Real FlowAllSpeedStep<kSeg>::stable_dt(const Array4& W) const {
   classify_faces(W, W, wP, 0);  // every face explicit: gravity on the mean, never less
   face_accelerations(W, W, wP);
   const Grid g = setup_.grid;
-  const Real S0 = kSeg ? setup_.S0 : Real(0), cfl = setup_.cfl, vac = setup_.Phi_vacuum;
+  const Real cfl = setup_.cfl, vac = setup_.Phi_vacuum;
   const Real gx = setup_.gravity[0], gy = setup_.gravity[1], Phi0 = setup_.material.Phi0;
-  const Real gabs = kmath::sqrt(gx * gx + gy * gy);
   const Material mat = setup_.material;
   const Array3 Ax = Ax_, Ay = Ay_, Bx = Bx_, By = By_, Mx = Mx_, My = My_;
   const Faces pf = plane_faces(setup_, eb_);
@@ -66,15 +65,14 @@ Real FlowAllSpeedStep<kSeg>::stable_dt(const Array4& W) const {
     if (!(Phi > vac)) return;
     if (pf.volume(k, j, i) < Real(0.5)) return;  // small cut cells: state redistribution of the update
     const Real T = W(wT, k, j, i);
-    const Real q = S0 * safe_sqrt(T) * gabs;
     // The kinetic part of the sound speed, G sqrt(T): the step lags T in the pressure solve, and T
     // feeds back on the pressure through G (up to 1e12 near packing): taken explicitly it must be
     // resolved (a bed pressed under 100 g heated to T ~ 1e3 m^2/s^2 within five steps of 230x the
     // acoustic CFL). A cold bed's sound (the yield part) stays implicit.
     const Real ck = compress_G(Phi, phimax(W(wC, k, j, i), mat.packing)) * safe_sqrt(T);
     // The speed the cell reaches within the step: |u| + dt |A| / Phi. Solve dt (s + dt a) = cfl.
-    const Real s = (g.nx > 1 ? (kmath::fabs(W(wUx, k, j, i)) + q + ck) / g.dx : Real(0)) +
-                   (g.ny > 1 ? (kmath::fabs(W(wUy, k, j, i)) + q + ck) / g.dy : Real(0));
+    const Real s = (g.nx > 1 ? (kmath::fabs(W(wUx, k, j, i)) + ck) / g.dx : Real(0)) +
+                   (g.ny > 1 ? (kmath::fabs(W(wUy, k, j, i)) + ck) / g.dy : Real(0));
     // A dilute cell may end pressureless, and then only its own content and the pressure of the
     // cell it rests on hold against gravity's explicit part (at most 2 |g_d| Phi dt^2 / h,
     // kernels/allspeed.hpp). With nothing dense below it (along g's main axis) that is free fall,
@@ -229,16 +227,16 @@ void FlowAllSpeedStep<kSeg>::conservative_update(const Array4& W, const Array4& 
   const Grid g = setup_.grid;
   const Faces pf = plane_faces(setup_, eb_);
   const Array4 P = P_, Gx = Gx_, Gy = Gy_;
-  const Array3 Ex = Ex_, Ey = Ey_, Ax = Ax_, Ay = Ay_, Bx = Bx_, By = By_, Mx = Mx_, My = My_, Qx = Qx_, Qy = Qy_;
+  const Array3 Ex = Ex_, Ey = Ey_, Ax = Ax_, Ay = Ay_, Bx = Bx_, By = By_, Mx = Mx_, My = My_;
   const Real vac = setup_.Phi_vacuum;
   const Limiter lim = setup_.limiter;
-  // Face fluxes of Phi, Phi T, phi (plus segregation) and momentum (the upwind side's MUSCL T, c
+  // Face fluxes of Phi, Phi T, phi (segregation follows in substeps) and momentum (the upwind side's MUSCL T, c
   // and velocity; first order, c spread as far as the explicit scheme's c at half its grid) through the low face of (k, j, i) in direction d, from the left cell L
   // to (k, j, i). Momentum rides on the same mass flux as Phi: a cell that fills takes the
   // velocity of what flows in (advected by the predicted flux instead, the momentum reaching a
   // nearly empty cell did not match its mass, and dust above a bed shot up at metres per second).
-  const auto face = KOKKOS_LAMBDA(const Array4& G, const Array3& E, const Array3& M, const Array3& Q, const int d,
-                                  const Real h, const int k, const int j, const int i) {
+  const auto face = KOKKOS_LAMBDA(const Array4& G, const Array3& E, const Array3& M, const int d, const Real h,
+                                  const int k, const int j, const int i) {
     const Real ap = pf.aperture(d, k, j, i);
     if (!(ap > 0)) {
       for (int c = 0; c < 5; ++c) G(c, k, j, i) = 0;
@@ -259,19 +257,18 @@ void FlowAllSpeedStep<kSeg>::conservative_update(const Array4& W, const Array4& 
       G(3 + c, k, j, i) = ap * F * (F >= 0 ? s.left : s.right);
     }
     if (kSeg) {  // not if constexpr: CUDA rejects a capture first made inside one
-      // The segregation flux too crosses only the open part of a cut face.
-      const Real Phi_f = min2(W(wPhi, k, jl, il), W(wPhi, k, j, i));
+      // Advection only: the segregation flux follows in substeps (segregation_substep).
       const FaceStates sc = muscl(wC);
-      G(2, k, j, i) = ap * segregation_face_flux(F, sc.left, sc.right, Phi_f, Q(k, j, i));
+      G(2, k, j, i) = ap * F * (F >= 0 ? sc.left : sc.right);
     } else {
       G(2, k, j, i) = 0;
     }
   };
   par_for("allspeed_fluxes_x", face_box(g, 0), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    face(Gx, Ex, Mx, Qx, 0, g.dx, k, j, i);
+    face(Gx, Ex, Mx, 0, g.dx, k, j, i);
   });
   par_for("allspeed_fluxes_y", face_box(g, 1), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    face(Gy, Ey, My, Qy, 1, g.dy, k, j, i);
+    face(Gy, Ey, My, 1, g.dy, k, j, i);
   });
   const Real cx = dt / g.dx, cy = dt / g.dy;
   par_for("allspeed_conservative_update", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
@@ -290,6 +287,69 @@ void FlowAllSpeedStep<kSeg>::conservative_update(const Array4& W, const Array4& 
     cell_acceleration(W, Ax, Ay, Bx, By, Mx, My, pf, FaceSet::Implicit, k, j, i, ax, ay);
     U(kMx, k, j, i) = filled ? U(kMx, k, j, i) - d[3] + dt * ax : Real(0);
     U(kMy, k, j, i) = filled ? U(kMy, k, j, i) - d[4] + dt * ay : Real(0);
+  });
+}
+
+template <bool kSeg>
+int FlowAllSpeedStep<kSeg>::segregation_substeps(const Array4& U, const Real dt) const {
+  if (!kSeg) return 0;
+  const Grid g = setup_.grid;
+  const Faces pf = plane_faces(setup_, eb_);
+  const Array3 Qx = Qx_, Qy = Qy_;
+  const Real vac = setup_.Phi_vacuum;
+  Real rate = 0;
+  par_reduce("allspeed_segregation_rate", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i, Real& r) {
+    if (!(U(kPhi, k, j, i) > vac)) return;
+    if (pf.volume(k, j, i) < Real(0.5)) return;  // small cut cells: state redistribution of the update
+    const Real qx = max2(kmath::fabs(Qx(k, j, i)), kmath::fabs(Qx(k, j, i + 1)));
+    const Real qy = max2(kmath::fabs(Qy(k, j, i)), kmath::fabs(Qy(k, j + 1, i)));
+    r = max2(r, (g.nx > 1 ? qx / g.dx : Real(0)) + (g.ny > 1 ? qy / g.dy : Real(0)));
+  }, Kokkos::Max<Real>(rate));
+  if (!(rate > 0)) return 0;
+  return int(kmath::ceil(dt * rate / setup_.cfl));
+}
+
+// The share c = phi/Phi of a conserved state, as the primitives take it (a true division: a pure
+// small phase must keep c = 1 exactly, or it leaks a rounding-level segregation flux).
+KOKKOS_INLINE_FUNCTION Real conserved_c(const Array4& U, const Real vac, const int k, const int j, const int i) {
+  const Real Phi = U(kPhi, k, j, i);
+  return Phi > vac ? clamp(U(kSmall, k, j, i) / Phi, Real(0), Real(1)) : Real(0);
+}
+
+template <bool kSeg>
+void FlowAllSpeedStep<kSeg>::segregation_substep(const Array4& U, const Real dt_sub) const {
+  if (!kSeg) return;
+  const Grid g = setup_.grid;
+  const Faces pf = plane_faces(setup_, eb_);
+  const Array4 Gx = Gx_, Gy = Gy_;
+  const Array3 Qx = Qx_, Qy = Qy_;
+  const Real vac = setup_.Phi_vacuum;
+  const Limiter lim = setup_.limiter;
+  const auto face = KOKKOS_LAMBDA(const Array4& G, const Array3& Q, const int d, const int k, const int j, const int i) {
+    const Real ap = pf.aperture(d, k, j, i);
+    const FaceStencil st = face_stencil(pf, d, k, j, i);
+    if (!(ap > 0)) {
+      G(2, k, j, i) = 0;
+      return;
+    }
+    const FaceStates sc = muscl_face(conserved_c(U, vac, k, st.jll, st.ill), conserved_c(U, vac, k, st.jl, st.il),
+                                     conserved_c(U, vac, k, j, i), conserved_c(U, vac, k, st.jr, st.ir), lim);
+    // The segregation flux too crosses only the open part of a cut face.
+    const Real Phi_f = min2(U(kPhi, k, st.jl, st.il), U(kPhi, k, j, i));
+    G(2, k, j, i) = ap * godunov_segregation_flux(Phi_f * sc.left, Phi_f * sc.right, Phi_f, Real(0), Q(k, j, i));
+  };
+  par_for("allspeed_segregation_flux_x", face_box(g, 0), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    face(Gx, Qx, 0, k, j, i);
+  });
+  par_for("allspeed_segregation_flux_y", face_box(g, 1), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    face(Gy, Qy, 1, k, j, i);
+  });
+  const Real cx = dt_sub / g.dx, cy = dt_sub / g.dy;
+  par_for("allspeed_segregation_update", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    const Real kap = pf.volume(k, j, i);
+    if (!(kap > 0)) return;  // covered
+    U(kSmall, k, j, i) -=
+        (cx * (Gx(2, k, j, i + 1) - Gx(2, k, j, i)) + cy * (Gy(2, k, j + 1, i) - Gy(2, k, j, i))) / kap;
   });
 }
 

@@ -28,11 +28,12 @@
 //     ~ 1/T) are solved locally and taken out of the CG system, which keeps the multigrid's
 //     coefficient contrast bounded.
 //  4. Conservative update: Phi, Phi T, phi and the momentum by the same face fluxes F (the upwind
-//     side's MUSCL T, c and velocity; phi plus the Godunov segregation flux at the T of the step's
-//     start), the momentum plus dt A^{n+1} of the solve's faces. Phi >= 0 and Phi < Phimax hold
+//     side's MUSCL T, c and velocity), the momentum plus dt A^{n+1} of the solve's faces. Phi >= 0 and Phi < Phimax hold
 //     through the EOS inverse, to the Newton tolerance, for any dt (no clipping) in the solve's
 //     cells; across explicit faces mass moves by advection under the CFL, and the run's bound
 //     check after every step (with its retries) stands behind both.
+//  5. Segregation: the Godunov segregation flux at the T of the step's start, on Phi^{n+1}, in as
+//     many substeps as its own CFL needs (0 <= phi <= Phi as in the frozen-flow scene).
 // Plane walls, periodic boundaries and the drum's cut cells: faces count by their open aperture,
 // cells by their volume fraction (the pressure rows times it stay symmetric), the wall carries no
 // flux and no impulse (it holds the material through the mass flux it stops; the viscous solve
@@ -60,8 +61,8 @@ class FlowAllSpeedStep {
   // Views without a drum).
   FlowAllSpeedStep(const FlowSetup& setup, const EBGeometry& eb);
 
-  // The stable step: CFL on |u| and the segregation speed, and on the speed the net acceleration A
-  // (from the primitives' pressure) adds within the step. W: primitives with ghosts.
+  // The stable step: CFL on |u| and on the speed the net acceleration A (from the primitives'
+  // pressure) adds within the step (segregation takes substeps of its own). W: primitives with ghosts.
   Real stable_dt(const Array4& W) const;
 
   // Stages (see above). W always holds the primitives of U with ghosts filled.
@@ -79,6 +80,12 @@ class FlowAllSpeedStep {
   void explicit_mass_flux(const Array4& W, Real dt) const;  // E_f and b
   PressureStepStats solve_pressure(const Array4& W, Real dt);  // p^{n+1} into pressure()
   void conservative_update(const Array4& W, const Array4& U, Real dt) const;
+  // 5. Segregation, after the update, in substeps of its own CFL (Phi^{n+1} frozen, the step's q_n):
+  // the segregation speed S0 sqrt(T) |g| of a hot surface layer was the implicit step's limit (198/s
+  // against |u|/h 67/s on the 32x32 drum). segregation_substeps: how many (0 where q_n = 0); each
+  // substep the Godunov flux of the MUSCL c = phi/Phi of U (its ghosts filled) into U's phi.
+  int segregation_substeps(const Array4& U, Real dt) const;
+  void segregation_substep(const Array4& U, Real dt_sub) const;
 
   // Parts of the Newton iteration. Public only because they launch kernels (CUDA: no device lambda
   // in a private member function). Not for callers.

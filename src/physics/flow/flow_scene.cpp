@@ -402,6 +402,15 @@ void FlowScene<kSeg>::advance_implicit_pressure(Real dt) {
     stats_.pressure_residual = ps.residual;
     as.face_accelerations(W_, as.pressure(), 0);  // A^{n+1}
     as.conservative_update(W_, U, dt);
+    if constexpr (kSeg) {
+      fill(U);  // the substeps' MUSCL stencils read the ghosts
+      const int n = as.segregation_substeps(U, dt);
+      stats_.segregation_substeps = n;
+      for (int s = 0; s < n; ++s) {
+        as.segregation_substep(U, dt / n);
+        fill(U);
+      }
+    }
     // Small cut cells: state redistribution, as after each explicit stage (a convex average: the
     // bounds hold; redistributing the update alone left an empty small cell at -4e-9).
     if (srd_) srd_->apply(U, NV);
@@ -511,6 +520,7 @@ std::vector<std::string> FlowScene<kSeg>::extra_columns() const {
   std::vector<std::string> c = {"viscous_iterations", "viscous_residual", "conduction_iterations",
                                 "conduction_residual"};
   if (allspeed_) c.insert(c.end(), {"pressure_newton_iterations", "pressure_cg_iterations", "pressure_residual"});
+  if (allspeed_ && kSeg) c.push_back("segregation_substeps");
   if constexpr (kSeg) c.push_back("segregation_index");
   return c;
 }
@@ -522,6 +532,7 @@ std::vector<double> FlowScene<kSeg>::extra_values() const {
   if (allspeed_)
     v.insert(v.end(), {double(stats_.pressure_newton_iterations), double(stats_.pressure_cg_iterations),
                        stats_.pressure_residual});
+  if (allspeed_ && kSeg) v.push_back(double(stats_.segregation_substeps));
   if constexpr (kSeg) v.push_back(segregation_index());
   return v;
 }

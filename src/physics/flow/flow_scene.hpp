@@ -25,6 +25,7 @@ struct FlowStepStats {
   double viscous_residual = 0, conduction_residual = 0;
   int pressure_newton_iterations = 0, pressure_cg_iterations = 0;  // implicit pressure only
   double pressure_residual = 0;
+  int segregation_substeps = 0;  // implicit pressure with segregation only
 };
 
 template <bool kSeg>

@@ -11,6 +11,10 @@
 //     time (the settling column from its uniform start on 4 x ny cells, the dam break on n x n/2),
 //     explicit (0) or implicit (1) pressure: their steps differ in size and cost, so the counter that
 //     matters is simulated seconds per wall second (sim_rate), with the steps taken.
+//   scene_run_tumbler/n/implicit: the drum on n x n cells over its first 0.1 s (the wall sets the bed
+//     turning), explicit (0) or implicit (1) pressure: steps, steps per second, sim_rate. The window
+//     is not the developed flow (its implicit step is larger there than at 30 s): the full runs'
+//     step counts and wall times are in perf/README.md.
 #include <algorithm>
 #include <string>
 #include <vector>
@@ -108,6 +112,7 @@ void time_run(benchmark::State& state, const std::string& file, std::vector<std:
     Kokkos::fence();
   }
   state.counters["steps"] = double(steps);
+  state.counters["steps_per_s"] = benchmark::Counter(double(steps), benchmark::Counter::kIsIterationInvariantRate);
   state.counters["sim_rate"] = benchmark::Counter(t_sim, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["cells_per_s"] = benchmark::Counter(cells * double(steps), benchmark::Counter::kIsIterationInvariantRate);
 }
@@ -134,6 +139,19 @@ void scene_run_dam_break(benchmark::State& state) {
 BENCHMARK(scene_run_dam_break)
     ->ArgNames({"n", "implicit"})
     ->Apply([](benchmark::internal::Benchmark* b) { sizes_and_two_variants(b, 32, {64, 128}); })
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+void scene_run_tumbler(benchmark::State& state) {
+  const int n = int(state.range(0));
+  std::vector<std::string> sets = {"grid.nx=" + std::to_string(n), "grid.ny=" + std::to_string(n),
+                                   pressure_key(state.range(1))};
+  if (state.range(1)) sets.push_back("tumbler.experimental_implicit=true");
+  time_run(state, "tumbler.toml", sets, gf::bench::smoke_mode() ? 0.002 : 0.1, double(n) * n);
+}
+BENCHMARK(scene_run_tumbler)
+    ->ArgNames({"n", "implicit"})
+    ->Apply([](benchmark::internal::Benchmark* b) { sizes_and_two_variants(b, 16, {24, 32, 48, 64}); })
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 

@@ -17,6 +17,13 @@ namespace gf {
 
 KOKKOS_INLINE_FUNCTION Real segregation_q_n(Real S0, Real T_f, Real g_dot_n) { return S0 * safe_sqrt(T_f) * g_dot_n; }
 
+// The small-particle share c = phi/Phi of a cell, 0 in vacuum (Phi <= Phi_vacuum). A true division,
+// not phi * (1/Phi): x * (1/x) can round to 1 - 2^-53, and that c < 1 would leak a rounding-level
+// segregation flux out of a pure small phase (phi = Phi must stay phi = Phi exactly).
+KOKKOS_INLINE_FUNCTION Real small_fraction(Real phi, Real Phi, Real Phi_vacuum) {
+  return Phi > Phi_vacuum ? clamp(phi / Phi, Real(0), Real(1)) : Real(0);
+}
+
 // h(phi) for phi in [0, Phi_f].
 KOKKOS_INLINE_FUNCTION Real segregation_phi_flux(Real phi, Real Phi_f, Real U_n, Real q_n) {
   return phi * (U_n + q_n * (1 - phi / Phi_f));

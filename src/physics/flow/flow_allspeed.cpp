@@ -309,13 +309,6 @@ int FlowAllSpeedStep<kSeg>::segregation_substeps(const Array4& U, const Real dt)
   return int(kmath::ceil(dt * rate / setup_.cfl));
 }
 
-// The share c = phi/Phi of a conserved state, as the primitives take it (a true division: a pure
-// small phase must keep c = 1 exactly, or it leaks a rounding-level segregation flux).
-KOKKOS_INLINE_FUNCTION Real conserved_c(const Array4& U, const Real vac, const int k, const int j, const int i) {
-  const Real Phi = U(kPhi, k, j, i);
-  return Phi > vac ? clamp(U(kSmall, k, j, i) / Phi, Real(0), Real(1)) : Real(0);
-}
-
 template <bool kSeg>
 void FlowAllSpeedStep<kSeg>::segregation_substep(const Array4& U, const Real dt_sub) const {
   if (!kSeg) return;
@@ -327,13 +320,13 @@ void FlowAllSpeedStep<kSeg>::segregation_substep(const Array4& U, const Real dt_
   const Limiter lim = setup_.limiter;
   const auto face = KOKKOS_LAMBDA(const Array4& G, const Array3& Q, const int d, const int k, const int j, const int i) {
     const Real ap = pf.aperture(d, k, j, i);
-    const FaceStencil st = face_stencil(pf, d, k, j, i);
     if (!(ap > 0)) {
       G(2, k, j, i) = 0;
       return;
     }
-    const FaceStates sc = muscl_face(conserved_c(U, vac, k, st.jll, st.ill), conserved_c(U, vac, k, st.jl, st.il),
-                                     conserved_c(U, vac, k, j, i), conserved_c(U, vac, k, st.jr, st.ir), lim);
+    const FaceStencil st = face_stencil(pf, d, k, j, i);
+    const auto c = [&](const int jc, const int ic) { return small_fraction(U(kSmall, k, jc, ic), U(kPhi, k, jc, ic), vac); };
+    const FaceStates sc = muscl_face(c(st.jll, st.ill), c(st.jl, st.il), c(j, i), c(st.jr, st.ir), lim);
     // The segregation flux too crosses only the open part of a cut face.
     const Real Phi_f = min2(U(kPhi, k, st.jl, st.il), U(kPhi, k, j, i));
     G(2, k, j, i) = ap * godunov_segregation_flux(Phi_f * sc.left, Phi_f * sc.right, Phi_f, Real(0), Q(k, j, i));

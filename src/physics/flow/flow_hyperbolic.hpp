@@ -20,9 +20,7 @@ void compute_primitives(const Grid& grid, const Material& mat, Real Phi_vacuum, 
     const Real ux = U(kMx, k, j, i) * inv, uy = U(kMy, k, j, i) * inv;
     const Real T = max2(U(kPT, k, j, i) * inv, Real(0));
     Real c = Real(0);
-    // A true division, not phi * (1/Phi): x * (1/x) can round to 1 - 2^-53, and that c < 1 would leak a
-    // rounding-level segregation flux out of a pure small phase (phi = Phi must stay phi = Phi exactly).
-    if constexpr (kSeg) c = filled ? clamp(U(kSmall, k, j, i) / Phi, Real(0), Real(1)) : Real(0);
+    if constexpr (kSeg) c = small_fraction(U(kSmall, k, j, i), Phi, Phi_vacuum);
     const Real G = compress_G(Phi, phimax(c, mat.packing));
     W(wPhi, k, j, i) = Phi;
     W(wUx, k, j, i) = ux;

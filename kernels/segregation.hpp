@@ -24,6 +24,21 @@ KOKKOS_INLINE_FUNCTION Real small_fraction(Real phi, Real Phi, Real Phi_vacuum) 
   return Phi > Phi_vacuum ? clamp(phi / Phi, Real(0), Real(1)) : Real(0);
 }
 
+// Diffusive remixing (Gray & Chugunov, JFM 569, 2006): the phi flux -D Phi_f dc/dn, with the
+// shear-rate law D = C_D dbar^2 gamma_dot of the DEM fits by Fan et al. (JFM 741, 2014) and Schlick
+// et al. (JFM 765, 2015). The model's shear rate at its steady shear balance (MODEL.md 5.4,
+// T = 3 eta0 gamma_dot^2 / (2 eps0)) is gamma_dot = sqrt(T) / l, l = sqrt(3 eta0 / (2 eps0)), so
+// D = L_D sqrt(T) with the remixing length L_D = C_D dbar^2 / l. Like the segregation speed q it
+// scales with sqrt(T): their ratio, the Peclet number, does not depend on how agitated the flow is.
+KOKKOS_INLINE_FUNCTION Real remixing_diffusivity(Real L_D, Real T_f) { return L_D * safe_sqrt(T_f); }
+
+// The remixing flux of phi through a face from the two cells' shares cL, cR at distance h (Phi_f =
+// the smaller of the two cells' Phi: with D dt (1/dx^2 + 1/dy^2) <= 1/2 the update is then a convex
+// combination of c values, so it keeps 0 <= phi <= Phi).
+KOKKOS_INLINE_FUNCTION Real remixing_face_flux(Real cL, Real cR, Real Phi_f, Real D, Real h) {
+  return -D * Phi_f * (cR - cL) / h;
+}
+
 // h(phi) for phi in [0, Phi_f].
 KOKKOS_INLINE_FUNCTION Real segregation_phi_flux(Real phi, Real Phi_f, Real U_n, Real q_n) {
   return phi * (U_n + q_n * (1 - phi / Phi_f));

@@ -1,5 +1,7 @@
 #include "scenes/flow_common.hpp"
 
+#include <cmath>
+
 namespace gf {
 
 void declare_flow(config::Schema& s) {
@@ -38,6 +40,12 @@ void declare_flow(config::Schema& s) {
   s.real("boundary.wall_velocity_yhi", 0.0, "tangential (x) velocity of the top wall [m/s]");
   s.boolean("segregation.enabled", false, "solve the small-particle equation (31)/(32)");
   s.real("segregation.S0", 1.5, "segregation strength S0 [s^2/m]").non_negative();
+  s.boolean("segregation.remixing", false,
+            "diffusive remixing D = C_D dbar^2 gamma_dot (Fan et al. 2014), gamma_dot = sqrt(T) / l of the model's "
+            "steady shear (l = sqrt(3 eta0 / (2 eps0)))");
+  s.real("segregation.remixing_coefficient", 0.042, "C_D of the remixing law (Fan et al. 2014: 0.042)").positive();
+  s.real("segregation.grain_diameter", 1.5e-3, "mean grain diameter dbar of the remixing law [m] (MODEL.md: 1.5 mm)")
+      .positive();
   s.real("initial.Phi", 0.5, "initial volume fraction (uniform scenes; mean of the bed elsewhere)").min(0.0).below(1.0);
   s.real("initial.T", 0.0, "initial granular temperature [m^2/s^2]").non_negative();
   s.real("initial.c", 0.5, "initial small-particle share c = phi/Phi").min(0.0).max(1.0);
@@ -91,6 +99,13 @@ FlowSetup flow_setup_from(const config::Params& p) {
   f.wall_velocity[1][1] = p.real("boundary.wall_velocity_yhi");
   f.segregation = p.boolean("segregation.enabled");
   f.S0 = p.real("segregation.S0");
+  if (p.boolean("segregation.remixing")) {
+    if (!f.segregation) p.fail("segregation.remixing", "remixing needs segregation.enabled = true");
+    if (!(m.eta0 > 0)) p.fail("material.eta0", "remixing's shear rate sqrt(T) / l needs eta0 > 0");
+    const Real l = std::sqrt(3 * m.eta0 / (2 * m.eps0));  // gamma_dot = sqrt(T) / l at steady shear
+    const Real d = p.real("segregation.grain_diameter");
+    f.remixing_length = p.real("segregation.remixing_coefficient") * d * d / l;
+  }
   return f;
 }
 

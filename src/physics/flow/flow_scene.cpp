@@ -7,6 +7,7 @@
 #include "kernels/temperature_relaxation.hpp"
 #include "physics/flow/flow_allspeed.hpp"
 #include "physics/flow/flow_hyperbolic.hpp"
+#include "physics/flow/flow_remixing.hpp"
 #include "physics/flow/flow_viscous.hpp"
 #include "physics/flow/velocity_gradient.hpp"
 #include "physics/ssp_rk.hpp"
@@ -35,6 +36,7 @@ FlowScene<kSeg>::FlowScene(const FlowSetup& setup) : setup_(setup) {
   face_flux_ = make_face_flux_arrays<NV, true>("flow_face_flux", g);
   if (setup.viscous) viscous_ = std::make_unique<FlowViscousSolver>(setup, eb_);
   if (setup.implicit_pressure) allspeed_ = std::make_unique<FlowAllSpeedStep<kSeg>>(setup, eb_);
+  if (kSeg && setup.remixing_length > 0) remixing_ = std::make_unique<FlowRemixing>(setup, eb_);
 }
 
 template <bool kSeg>
@@ -273,6 +275,15 @@ template <bool kSeg>
 void FlowScene<kSeg>::advance(Real dt) {
   if (allspeed_) advance_implicit_pressure(dt);
   else advance_hyperbolic(dt);
+  if (remixing_) {  // split: its own substeps on the step's end Phi and T (flow_remixing.hpp)
+    ScopedPhase phase("remixing");
+    const int n = remixing_->substeps(state_.U, dt);
+    for (int s = 0; s < n; ++s) {
+      remixing_->substep(state_.U, dt / n);
+      fill(state_.U);
+    }
+    stats_.remixing_substeps = n;
+  }
   if (setup_.local_sources) {
     ScopedPhase phase("local_sources");
     local_sources(dt);

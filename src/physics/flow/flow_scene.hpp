@@ -16,6 +16,7 @@
 namespace gf {
 
 class FlowViscousSolver;
+class FlowRemixing;
 template <bool kSeg>
 class FlowAllSpeedStep;
 
@@ -26,6 +27,7 @@ struct FlowStepStats {
   int pressure_newton_iterations = 0, pressure_cg_iterations = 0;  // implicit pressure only
   double pressure_residual = 0;
   int segregation_substeps = 0;  // implicit pressure with segregation only
+  int remixing_substeps = 0;     // with segregation.remixing only
 };
 
 template <bool kSeg>
@@ -86,6 +88,7 @@ class FlowScene final : public Scene {
   mutable Array4 W_;
   std::unique_ptr<FlowViscousSolver> viscous_;
   std::unique_ptr<FlowAllSpeedStep<kSeg>> allspeed_;  // with setup.implicit_pressure
+  std::unique_ptr<FlowRemixing> remixing_;            // with segregation and setup.remixing_length > 0
   EBGeometry eb_;
   std::unique_ptr<StateRedistribution> srd_;
   FlowStepStats stats_;

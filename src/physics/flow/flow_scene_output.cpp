@@ -7,6 +7,7 @@
 #include "core/errors.hpp"
 #include "io/text_format.hpp"
 #include "physics/flow/flow_allspeed.hpp"
+#include "physics/flow/flow_remixing.hpp"
 #include "physics/flow/flow_scene.hpp"
 #include "physics/flow/flow_viscous.hpp"
 #include "physics/state_check.hpp"
@@ -174,6 +175,7 @@ std::vector<std::string> FlowScene<kSeg>::extra_columns() const {
                                 "conduction_residual"};
   if (allspeed_) c.insert(c.end(), {"pressure_newton_iterations", "pressure_cg_iterations", "pressure_residual"});
   if (allspeed_ && kSeg) c.push_back("segregation_substeps");
+  if (remixing_) c.push_back("remixing_substeps");
   if constexpr (kSeg) c.push_back("segregation_index");
   return c;
 }
@@ -186,6 +188,7 @@ std::vector<double> FlowScene<kSeg>::extra_values() const {
     v.insert(v.end(), {double(stats_.pressure_newton_iterations), double(stats_.pressure_cg_iterations),
                        stats_.pressure_residual});
   if (allspeed_ && kSeg) v.push_back(double(stats_.segregation_substeps));
+  if (remixing_) v.push_back(double(stats_.remixing_substeps));
   if constexpr (kSeg) v.push_back(segregation_index());
   return v;
 }

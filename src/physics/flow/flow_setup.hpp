@@ -48,6 +48,8 @@ struct FlowSetup {
   // Segregation (compiled in only when the scene asks for it).
   bool segregation = false;
   Real S0 = 1.5;
+  // Diffusive remixing D = remixing_length sqrt(T) (kernels/segregation.hpp); 0: none.
+  Real remixing_length = 0;
 };
 
 }  // namespace gf

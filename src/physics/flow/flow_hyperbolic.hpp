@@ -20,7 +20,10 @@ void compute_primitives(const Grid& grid, const Material& mat, Real Phi_vacuum, 
     const Real ux = U(kMx, k, j, i) * inv, uy = U(kMy, k, j, i) * inv;
     const Real T = max2(U(kPT, k, j, i) * inv, Real(0));
     Real c = Real(0);
-    if constexpr (kSeg) c = small_fraction(U(kSmall, k, j, i), Phi, Phi_vacuum);
+    // c = phi/Phi in vacuum too (not 0): HLL's diffusion draws mass out of a vacuum cell, and a c of 0
+    // kept its phi behind, which the vacuum clamp then discarded, up to Phi_vacuum per cell (5e-9 of
+    // the small mass of the 4x64 remixing column at Phi_vacuum = 1e-6; now 3e-15).
+    if constexpr (kSeg) c = small_fraction(U(kSmall, k, j, i), Phi, Real(0));
     const Real G = compress_G(Phi, phimax(c, mat.packing));
     W(wPhi, k, j, i) = Phi;
     W(wUx, k, j, i) = ux;

@@ -259,7 +259,8 @@ void FlowScene<kSeg>::local_sources(Real dt) {
 // HLL's diffusion can break that in a nearly empty cell receiving small-rich material (a 16x16 drum
 // at t = 20 s: Phi = 6.6e-12, phi = 7.6e-12 at the top of the drum). Below Phi_vacuum the cell
 // holds no material in the model's sense (u = T = 0): its phi is put back into [0, Phi]. The small
-// mass this changes is below Phi_vacuum per cell, 1e-10 of a full cell.
+// mass this changes is below Phi_vacuum per cell; since a vacuum cell's c is its own phi/Phi (not 0,
+// compute_primitives), its phi leaves with its mass and the clamp is hardly ever reached.
 template <bool kSeg>
 void FlowScene<kSeg>::clamp_small_in_vacuum(const Array4& U) const {
   if constexpr (kSeg) {

@@ -382,7 +382,7 @@ TEST(FlowSegregation, MixedZonePacksDenserThanAPureBedAndBoundsHold) {
 
 // history.csv's segregation index: 0 for the mixed start, 1 when every bed cell is pure, and the
 // mass-weighted standard deviation over sqrt(cm (1 - cm)) for a two-valued state (host formula).
-// Below Phi_vacuum (1e-10) a cell holds no material in the model's sense, and HLL's diffusion can leave
+// Below Phi_vacuum (default 1e-6) a cell holds no material in the model's sense, and HLL's diffusion can leave
 // phi a little above Phi there (a 16x16 drum stopped at Phi = 6.6e-12, phi = 7.6e-12). One step puts it
 // back into [0, Phi]; the small mass changes by no more than the excess, the mass not at all.
 TEST(FlowSegregation, SmallMassAboveThePhaseInAVacuumCellIsPutBackInBounds) {

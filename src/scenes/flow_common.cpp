@@ -26,7 +26,10 @@ void declare_flow(config::Schema& s) {
   s.boolean("flow.viscous", true, "implicit viscous stress and heat conduction");
   s.boolean("flow.local_sources", true, "viscous heating and collisional dissipation of T");
   s.real("flow.T_floor", 1e-12, "floor of T in the yield transport coefficients (caps eta ~ eta0 p_y / sqrt(T_floor)) [m^2/s^2]").positive();
-  s.real("flow.Phi_vacuum", 1e-10, "below this Phi a cell is vacuum: u = T = 0, HLL replaces HLLC").positive().below(1e-3);
+  s.real("flow.Phi_vacuum", 1e-6,
+         "below this Phi a cell is vacuum: u = T = 0, HLL replaces HLLC (lighter dust that moves heats itself)")
+      .positive()
+      .below(1e-3);
   s.real("flow.Phi_mass_floor", 1e-6, "floor of Phi in the implicit solves' mass term").positive().below(0.1);
   s.real("flow.solver_rtol", 1e-9, "relative residual of the implicit solves (CG)").positive().below(1.0);
   s.choice("flow.solver_guess", "extrapolated", {"extrapolated", "explicit"},

@@ -29,7 +29,11 @@ struct FlowSetup {
   bool implicit_pressure = false;
   bool viscous = true;        // implicit viscous stress and conduction
   bool local_sources = true;  // viscous heating and collisional dissipation of T
-  Real Phi_vacuum = 1e-10;    // below: velocity and T are taken as 0, HLL replaces HLLC
+  // Below Phi_vacuum: velocity and T are taken as 0, HLL replaces HLLC. Dust above it moves and is
+  // heated, and the viscous heating per unit mass, eta0 sqrt(T) G |grad u|^2, does not fall with Phi:
+  // at 1e-10 the drum's dust of Phi 1e-10..1e-9 heated itself to T ~ 10 m^2/s^2 on 64x64 and expanded
+  // at metres per second until the implicit step collapsed (README, issue 14).
+  Real Phi_vacuum = 1e-6;
   Real Phi_mass_floor = 1e-6; // floor of Phi in the implicit solves' mass term
   Real solver_rtol = 1e-9;
   int solver_max_iterations = 1000;

@@ -83,8 +83,9 @@ KOKKOS_INLINE_FUNCTION Real impulse_share(Real Phi_cell, Real kappa_cell, Real P
 
 // Mass flux by the face-mean normal velocity u_f and the upwind side's face Phi (MUSCL, limited:
 // a cell loses at most 2 Phi dt |u_f| / h through the face), zero when u_f is. Nothing out of a
-// vacuum cell (Phi <= Phi_vacuum): its c reads 0, and the trace of mass it holds would leave
-// without its phi (a pure small phase lost phi = Phi by 3e-17 in a cell of dust).
+// vacuum cell (Phi <= Phi_vacuum): it holds no material in the model's sense (u = T = 0), and the
+// trace of mass it holds would leave with a c that is not its own (the segregation substeps read a
+// vacuum cell's c as 0; a pure small phase lost phi = Phi by 3e-17 in a cell of dust).
 KOKKOS_INLINE_FUNCTION Real upwind_mass_flux(Real Phi_L, Real Phi_R, Real face_L, Real face_R, Real u_f,
                                              Real Phi_vacuum) {
   const bool from_left = u_f >= 0;

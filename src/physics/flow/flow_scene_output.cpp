@@ -246,26 +246,21 @@ std::optional<std::string> FlowScene<kSeg>::check_state() const {
          " violated (tolerance " + io::format_double(tol) + ") in " + describe_cell(state_, *cell);
 }
 
-// The class itself is instantiated in flow_scene.cpp, with the members defined there.
-template SolverMemory FlowScene<false>::solver_memory() const;
-template void FlowScene<false>::restore_solver_memory(const SolverMemory& m);
-template Real FlowScene<false>::max_speed() const;
-template Diagnostics FlowScene<false>::diagnostics() const;
-template std::vector<io::FieldData> FlowScene<false>::output_fields() const;
-template std::vector<std::string> FlowScene<false>::extra_columns() const;
-template std::vector<double> FlowScene<false>::extra_values() const;
-template double FlowScene<false>::segregation_index() const;
-template std::optional<ErrorNorms> FlowScene<false>::error_vs_exact() const;
-template std::optional<std::string> FlowScene<false>::check_state() const;
-template SolverMemory FlowScene<true>::solver_memory() const;
-template void FlowScene<true>::restore_solver_memory(const SolverMemory& m);
-template Real FlowScene<true>::max_speed() const;
-template Diagnostics FlowScene<true>::diagnostics() const;
-template std::vector<io::FieldData> FlowScene<true>::output_fields() const;
-template std::vector<std::string> FlowScene<true>::extra_columns() const;
-template std::vector<double> FlowScene<true>::extra_values() const;
-template double FlowScene<true>::segregation_index() const;
-template std::optional<ErrorNorms> FlowScene<true>::error_vs_exact() const;
-template std::optional<std::string> FlowScene<true>::check_state() const;
+// The class itself is instantiated in flow_scene.cpp, with the members defined there; these are
+// the members defined here, for both scenes.
+#define GF_FLOW_SCENE_OUTPUT_MEMBERS(kSeg) \
+  template SolverMemory FlowScene<kSeg>::solver_memory() const; \
+  template void FlowScene<kSeg>::restore_solver_memory(const SolverMemory& m); \
+  template Real FlowScene<kSeg>::max_speed() const; \
+  template Diagnostics FlowScene<kSeg>::diagnostics() const; \
+  template std::vector<io::FieldData> FlowScene<kSeg>::output_fields() const; \
+  template std::vector<std::string> FlowScene<kSeg>::extra_columns() const; \
+  template std::vector<double> FlowScene<kSeg>::extra_values() const; \
+  template double FlowScene<kSeg>::segregation_index() const; \
+  template std::optional<ErrorNorms> FlowScene<kSeg>::error_vs_exact() const; \
+  template std::optional<std::string> FlowScene<kSeg>::check_state() const;
+GF_FLOW_SCENE_OUTPUT_MEMBERS(false)
+GF_FLOW_SCENE_OUTPUT_MEMBERS(true)
+#undef GF_FLOW_SCENE_OUTPUT_MEMBERS
 
 }  // namespace gf

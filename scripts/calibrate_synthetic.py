@@ -24,7 +24,11 @@ import calibrate  # noqa: E402
 TRUTH = {"S0": 0.1, "grain_scale": 0.8}
 START = {"S0": 0.2, "grain_scale": 1.0}
 BOUNDS = {"S0": (0.03, 0.5), "grain_scale": (0.5, 1.5)}
-TOLERANCE = {"dynamic_slope": 0.2, "u_s": 1e-3, "delta_rel": 2e-4, "segregation_index": 5e-3}
+# Each target's tolerance is its run-to-run scatter on 32x32 to 6 s: the rms residual of a quadratic
+# fit in (ln S0, ln s) through 42 runs of an earlier fit (2026-12-20), so the misfit weighs each
+# target by how well a run can reproduce it (generalised least squares).
+TOLERANCE = {"dynamic_slope": 0.05, "u_s": 7e-4, "delta_rel": 1e-4, "segregation_index@half": 1.3e-3,
+             "segregation_index@end": 2.3e-3}
 
 
 def main(argv):
@@ -34,7 +38,10 @@ def main(argv):
     ap.add_argument("--grid", type=int, default=32)
     ap.add_argument("--t-end", type=float, default=6.0)
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--start", type=float, nargs=2, metavar=("S0", "GRAIN_SCALE"),
+                    default=(START["S0"], START["grain_scale"]), help="where the fit starts")
     a = ap.parse_args(argv)
+    start = {"S0": a.start[0], "grain_scale": a.start[1]}
     os.makedirs(a.out, exist_ok=True)
     half = a.t_end / 2
     targets = [f'[[target]]\nquantity = "{q}"\nwindow = [{half}, {a.t_end}]\n' for q in ("dynamic_slope", "u_s", "delta_rel")]
@@ -43,7 +50,7 @@ def main(argv):
             ' "output.interval=0.25", "output.checkpoint_interval=0"]\ncoarse = ["grid.nx=%d", "grid.ny=%d", "time.t_end=%g"]\n'
             'jobs = %d\nmax_runs = 60\nxtol = 0.01\n' % (os.path.join(calibrate.ROOT, "cases", "tumbler.toml"),
                                                           a.grid, a.grid, a.t_end, a.jobs))
-    params = "".join(f'[[parameter]]\nname = "{n}"\nlower = {lo}\nupper = {hi}\nstart = {START[n]}\n'
+    params = "".join(f'[[parameter]]\nname = "{n}"\nlower = {lo}\nupper = {hi}\nstart = {start[n]}\n'
                      for n, (lo, hi) in BOUNDS.items())
     # 1. The truth run: the targets' values are its diagnostics.
     os.makedirs(os.path.join(a.out, "specs"), exist_ok=True)
@@ -62,7 +69,8 @@ def main(argv):
         f.write(head + params)
         for t, target in zip(targets, spec["targets"]):
             lab = calibrate.target_label(target)
-            f.write(t + f"value = {truth['diagnostics'][lab]!r}\ntolerance = {TOLERANCE[target['quantity']]}\n"
+            key = target["quantity"] + ("" if "time" not in target else "@end" if target["time"] == a.t_end else "@half")
+            f.write(t + f"value = {truth['diagnostics'][lab]!r}\ntolerance = {TOLERANCE[key]}\n"
                     f'source = "granflow at S0 = {TRUTH["S0"]}, grain_scale = {TRUTH["grain_scale"]}"\n')
     rc = calibrate.main([fit_spec, "--granflow", a.granflow, "--out", a.out, "--jobs", str(a.jobs)])
     if rc != 0:

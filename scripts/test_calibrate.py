@@ -6,11 +6,14 @@ resolved material and segregation values, and flow_summary.csv / time_series.csv
   mu = sqrt(2 eta0 eps0 / 3), l = sqrt(3 eta0 / (2 eps0)) (MODEL.md 5.4),
   dynamic_slope = atan(mu) in degrees + 2, delta_rel = 6 l, u_s = 0.05 sqrt(l / l_ref),
   segregation_index(t) = 1 - exp(-S0 t l / (10 l_ref)),
-and exits 3 (a numerical failure) when S0 > 4. It checks the driver's mechanics, which no granflow
-run could check exactly: a two-parameter fit recovers known values, a restarted calibration reuses
-every run, the sensitivity table matches the closed-form derivatives, failed runs are scored and
-listed, the fitted case carries the fitted keys and its provenance, and bad specs exit 2 naming
-the key. scripts/calibrate_synthetic.sh does the same fit with granflow itself (README).
+and exits 3 (a numerical failure) when S0 > 4; FAKE_NOISE adds a run-to-run scatter fixed by the
+parameters (and FAKE_SEED). It checks the driver's mechanics, which no granflow run could check
+exactly: a two-parameter fit recovers known values, its standard errors are Gauss-Newton's of the
+closed forms, with scattered diagnostics the response surface misses by less than a single run would,
+a restarted calibration reuses every run, the sensitivity table matches the closed-form derivatives,
+failed runs are scored and listed, the fitted case carries the fitted keys and its provenance, and
+bad specs exit 2 naming the key. scripts/calibrate_synthetic.py does the same fit with granflow
+itself (README).
 Usage: /usr/bin/python3 scripts/test_calibrate.py
 """
 import csv
@@ -47,16 +50,21 @@ if os.environ.get("FAKE_STOP"):  # as granflow does when stopped by SIGTERM
     sys.exit(143)
 mu, l = math.sqrt(2 * eta0 * eps0 / 3), math.sqrt(1.5 * eta0 / eps0)
 t_end = v("time.t_end", 30.0)
+# FAKE_NOISE = a: a scatter from run to run, uniform in +-a x (2e-4, 1e-3, 0.01) on (delta_rel, u_s,
+# index), fixed by the parameters (as a drum's diagnostics scatter with them).
+import hashlib
+h = hashlib.sha1((os.environ.get("FAKE_SEED", "") + repr(sorted(sets.items()))).encode()).digest()
+noise = [float(os.environ.get("FAKE_NOISE", 0)) * (h[i] / 127.5 - 1) * s for i, s in enumerate((2e-4, 1e-3, 0.01))]
 grid_error = 16.0 / v("grid.nx", 24) if os.environ.get("FAKE_GRID_ERROR") else 0.0  # like a coarse grid's
 with open(os.path.join(out, "flow_summary.csv"), "w") as f:
     f.write("quantity,value,unit\n")
     f.write("dynamic_slope,%%.12g,deg\n" %% (math.degrees(math.atan(mu)) + 2 + 2 * grid_error))
-    f.write("delta_rel,%%.12g,m\n" %% (6 * l + 2e-3 * grid_error))
-    f.write("u_s,%%.12g,m/s\n" %% (0.05 * math.sqrt(l / %(lref)r)))
+    f.write("delta_rel,%%.12g,m\n" %% (6 * l + 2e-3 * grid_error + noise[0]))
+    f.write("u_s,%%.12g,m/s\n" %% (0.05 * math.sqrt(l / %(lref)r) + noise[1]))
 with open(os.path.join(out, "time_series.csv"), "w") as f:
     f.write("time,segregation_index,lambda0\n")
     for i in range(int(t_end) + 1):
-        f.write("%%d,%%.12g,%%.12g\n" %% (i, 1 - math.exp(-s0 * i * l / (10 * %(lref)r)), lam))
+        f.write("%%d,%%.12g,%%.12g\n" %% (i, 1 - math.exp(-s0 * i * l / (10 * %(lref)r)) + noise[2], lam))
 ''' % {"eta0": ETA0, "eps0": EPS0, "lam": LAMBDA0, "s0": S0, "dbar": DBAR, "lref": L_REF}
 
 FAILURES = []
@@ -78,9 +86,9 @@ def exact(S0_, s, t=10.0):
 def write_spec(d, name, body):
     p = os.path.join(d, name)
     with open(p, "w") as f:
-        f.write(f'[calibration]\ncase = "case.toml"\nset = ["flow.pressure=implicit"]\n'
-                f'coarse = ["grid.nx=16", "time.t_end=10"]\nfine = ["grid.nx=32", "time.t_end=10"]\n'
-                f'jobs = 2\nmax_runs = 80\nxtol = 0.001\n' + body)
+        f.write('[calibration]\ncase = "case.toml"\nset = ["flow.pressure=implicit"]\n'
+                'coarse = ["grid.nx=16", "time.t_end=10"]\nfine = ["grid.nx=32", "time.t_end=10"]\n'
+                'jobs = 2\nmax_runs = 80\nxtol = 0.001\n' + body)
     return p
 
 
@@ -143,6 +151,36 @@ def main():
             runs = list(csv.DictReader(f))
         check(len(runs) == calls(d) - 1 and {r["stage"] for r in runs} == {"coarse", "fine"},
               f"runs.csv lists every granflow run once ({len(runs)} runs + the base probe)")
+        # 1b. The standard errors: Gauss-Newton's sqrt(diag((J^T J)^-1)) of the closed forms at the truth,
+        # residuals scaled by the tolerances (d/d ln s and d/d ln S0 of delta_rel, u_s, index@10s).
+        x = 1.2 * 10 * 0.7 / 10  # the index's exponent
+        J = [[0.0, 6 * L_REF * 0.7 / 2e-4], [0.0, 0.025 * math.sqrt(0.7) / 1e-3],
+             [math.exp(-x) * x / 0.01, math.exp(-x) * x / 0.01]]
+        a = sum(r[0] ** 2 for r in J); b = sum(r[0] * r[1] for r in J); c = sum(r[1] ** 2 for r in J)
+        det = a * c - b * b
+        with open(os.path.join(out, "parameters.csv")) as f:
+            sd = {r["parameter"]: float(r["standard_error_relative"]) for r in csv.DictReader(f)}
+        check(abs(sd["S0"] / math.sqrt(c / det) - 1) < 0.03 and abs(sd["grain_scale"] / math.sqrt(a / det) - 1) < 0.03,
+              f"standard errors S0 {sd['S0']:.4g}, grain scale {sd['grain_scale']:.4g} "
+              f"(Gauss-Newton of the closed forms: {math.sqrt(c / det):.4g}, {math.sqrt(a / det):.4g})")
+        # 1c. Diagnostics that scatter from run to run (standard deviation half their tolerance, four
+        # draws of the scatter): single runs would miss by half the standard errors; the response surface
+        # must do at least as well, in rms over the draws.
+        os.environ["FAKE_NOISE"] = str(0.5 * math.sqrt(3))  # uniform in +-a: standard deviation a / sqrt(3)
+        err = {"surrogate": [], "nelder-mead": []}
+        for seed in range(4):
+            os.environ["FAKE_SEED"] = str(seed)
+            for method in err:
+                r, case, _ = fit_case(d, f"noisy-{method}-{seed}", f'method = "{method}"\n' + body)
+                err[method].append((case["segregation"]["S0"] / 1.2 - 1, case["material"]["eta0"] / ETA0 / 0.7 - 1))
+        del os.environ["FAKE_NOISE"], os.environ["FAKE_SEED"]
+        rms = {m: [math.sqrt(sum(e[k] ** 2 for e in v) / len(v)) for k in (0, 1)] for m, v in err.items()}
+        e = rms["surrogate"]
+        check(e[0] < 0.5 * sd["S0"] and e[1] < 0.5 * sd["grain_scale"],
+              f"with scattered diagnostics the response surface misses S0 by {100 * e[0]:.2f}%, the grain scale "
+              f"by {100 * e[1]:.2f}% (rms of 4; half the standard errors: {50 * sd['S0']:.2g}%, "
+              f"{50 * sd['grain_scale']:.2g}%; Nelder-Mead: {100 * rms['nelder-mead'][0]:.2f}%, "
+              f"{100 * rms['nelder-mead'][1]:.2f}%)")
         # 2. A calibration started again reuses every finished run.
         n = calls(d)
         r2 = calibrate(d, spec)

@@ -5,12 +5,17 @@ scripts/calibrate.py, and fail (exit 1) unless each is recovered within 5%.
 
 Usage: /usr/bin/python3 scripts/calibrate_synthetic.py [--granflow build/granflow] [--out DIR]
                                                        [--grid 32] [--t-end 6] [--jobs 2]
+                                                       [--start S0 GRAIN_SCALE]
 Targets: the window means (from t_end / 2 on, snapshots every 0.25 s) of the dynamic slope, u_s and
-delta_rel, and the segregation index at t_end / 2 and t_end. On 24x24 the layer is 2.5 cells deep and
-the grain scale moves the diagnostics little more than their noise: fitted back there (to 8 s) S0 and
-the grain scale came out 6.0% and 6.7% off, along the valley where both move the index alike. On 32x32
-(the defaults here) Nelder-Mead stopped in a local minimum of the rugged misfit (S0 -19%, grain scale
-+20% after 42 runs, 2026-12-20): the check does not pass yet (README). A stopped check started again reuses its finished runs.
+delta_rel, and the segregation index at t_end / 2 and t_end, each with its run-to-run scatter as the
+tolerance. Measured on 32x32 to 6 s (the defaults; 1 thread a run, two at a time, 2026-12-20): from
+the start 0.2 / 1.0, S0 0.09925 and grain scale 0.8077 (-0.75%, +0.96%) after 21 runs; from 0.05 / 1.25,
+0.09892 and 0.8074 (-1.08%, +0.93%) after 23 runs, about 10 minutes each. Both found the same
+basin (misfit 3.5, 3.0); a second one at S0 +11%, grain scale -10% scores 9.0: on 32x32 the flow's
+diagnostics jump between branches (the slope by 0.3 deg, the layer by 0.5 mm for 2.5% of grain
+scale), which the response surface's standard errors (4-5%) report. Nelder-Mead with the former
+tolerances (4x the scatter) stopped at S0 -19%, grain scale +20%. A stopped check started again
+reuses its finished runs.
 """
 import argparse
 import os

@@ -151,8 +151,13 @@ class Runner:
         return r
 
     def run_many(self, stage, vectors, stages=None):
+        n0 = len(self.records)
         with cf.ThreadPoolExecutor(max_workers=self.spec["jobs"]) as ex:
-            return list(ex.map(lambda sv: self.run(*sv), zip(stages or [stage] * len(vectors), vectors)))
+            got = list(ex.map(lambda sv: self.run(*sv), zip(stages or [stage] * len(vectors), vectors)))
+        # Runs finish in any order: list them as asked, so a rerun writes the same files.
+        order = {id(r): i for i, r in enumerate(got)}
+        self.records[n0:] = sorted(self.records[n0:], key=lambda r: order.get(id(r), len(got)))
+        return got
 
 
 def misfit(targets, diag, shift=None):

@@ -14,7 +14,7 @@ the start 0.2 / 1.0, S0 0.09925 and grain scale 0.8077 (-0.75%, +0.96%) after 21
 basin (misfit 3.5, 3.0); a second one at S0 +11%, grain scale -10% scores 9.0: on 32x32 the flow's
 diagnostics jump between branches (the slope by 0.3 deg, the layer by 0.5 mm for 2.5% of grain
 scale), which the response surface's standard errors (4-5%) report. Nelder-Mead with the former
-tolerances (4x the scatter) stopped at S0 -19%, grain scale +20%. A stopped check started again
+tolerances (1.4-4x the scatter) stopped at S0 -19%, grain scale +20%. A stopped check started again
 reuses its finished runs.
 """
 import argparse

@@ -4,8 +4,11 @@
 // settling bed, and the drum's cut cells.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
+#include <cstdio>
+#include <string>
 #include <vector>
 
 #include "core/errors.hpp"
@@ -196,6 +199,52 @@ TEST(AllSpeedLithostatic, UniformBedSettlesWithinTheBounds) {
               r.steps, r.rejected_steps, bed_u, s->error_vs_exact()->l1);
   EXPECT_NEAR(s->diagnostics().total_mass, m0, 1e-12 * m0);
   EXPECT_LT(bed_u, 1e-5);
+}
+
+// Issue 14, check 4 (dam break): the implicit deposit converges to the explicit one as the grid is
+// refined. Column heights h(x) = sum_j Phi dy at t = 0.2 s on 32x16 and 64x32, each scheme against
+// the explicit run on the same grid: the relative L1 gap must shrink at least at first order (measured
+// 2026-12-20 with 0.1 s snapshots: 7.7% then 2.9%; the explicit run's own error against 128x64 is 5.8%
+// and 2.4%), and the front (where h falls below 10% of its maximum; the explicit front is converged to
+// a cell from 32x16 to 128x64) agrees within one cell on 64x32. The step follows the collapse (about
+// 1 m/s), so the implicit scheme takes only ~3x fewer steps here.
+TEST(FlowDamBreak, ImplicitDepositConvergesToTheExplicitOneWithTheGrid) {
+  struct Deposit {
+    std::vector<double> h;
+    double front = 0;
+  };
+  const auto deposit = [](const char* pressure, int nx) {
+    auto s = build("dam-break", {std::string("flow.pressure=") + pressure, "grid.nx=" + std::to_string(nx),
+                                 "grid.ny=" + std::to_string(nx / 2)});
+    gf::test::run_to(*s, 0.2);
+    const gf::Grid g = s->state().grid;
+    const auto Phi = gf::interior_to_host(g, s->state().U, gf::flow::kPhi);
+    Deposit d;
+    d.h.assign(g.nx, 0.0);
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) d.h[i] += Phi[size_t(j) * g.nx + i] * g.dy;
+    const double hmax = *std::max_element(d.h.begin(), d.h.end());
+    for (int i = 0; i < g.nx; ++i)
+      if (d.h[i] > 0.1 * hmax) d.front = (i + 1) * g.dx;
+    return d;
+  };
+  double gap[2], front_diff[2], dx[2];
+  const int grids[2] = {32, 64};
+  for (int l = 0; l < 2; ++l) {
+    const Deposit e = deposit("explicit", grids[l]), im = deposit("implicit", grids[l]);
+    double diff = 0, norm = 0;
+    for (size_t i = 0; i < e.h.size(); ++i) {
+      diff += std::fabs(im.h[i] - e.h[i]);
+      norm += e.h[i];
+    }
+    gap[l] = diff / norm;
+    front_diff[l] = im.front - e.front;
+    dx[l] = 0.2 / grids[l];
+    std::printf("dam break %dx%d at t = 0.2 s: deposit L1 implicit vs explicit %.4f, front %.4f vs %.4f m\n",
+                grids[l], grids[l] / 2, gap[l], im.front, e.front);
+  }
+  EXPECT_GE(gap[0] / gap[1], 1.8) << "the implicit-explicit gap must shrink at first order with the grid";
+  EXPECT_LE(std::fabs(front_diff[1]), dx[1] + 1e-12);
 }
 
 TEST(AllSpeedInput, TheDrumIsRejectedWithTheKeyNamed) {

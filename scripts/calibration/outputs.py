@@ -38,13 +38,9 @@ def write_outputs(spec, runner, out, coarse, fine, sens):
     with open(os.path.join(out, "runs.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["run", "stage", *names, *labels, "misfit", "exit", "wall_s", "dir"])
-        seen = []
-        for r in runner.records:
-            if r["dir"] in seen:
-                continue
-            seen.append(r["dir"])
+        for i, r in enumerate(runner.distinct()):
             d = r.get("diagnostics", {})
-            w.writerow([len(seen), r["stage"], *[fmt(r["values"][n]) for n in names],
+            w.writerow([i + 1, r["stage"], *[fmt(r["values"][n]) for n in names],
                         *[fmt(d[l]) if l in d else "" for l in labels], fmt(r["misfit"]), r["exit"],
                         "%.1f" % r["wall_s"], os.path.relpath(r["dir"], out)])
     with open(os.path.join(out, "fit.csv"), "w", newline="") as f:
@@ -103,7 +99,7 @@ def write_outputs(spec, runner, out, coarse, fine, sens):
              f"# Misfit sum w ((d - value) / tol)^2: coarse {fmt(coarse['misfit'])}"
              + (f", fine {fmt(fine['misfit'])}" if fine is not None else "") + ".",
              "# Every run (stage, parameters, misfit):"]
-    for i, r in enumerate(dict((r["dir"], r) for r in runner.records).values()):
+    for i, r in enumerate(runner.distinct()):
         head.append(f"#   {i + 1:3d} {r['stage']:6s} " + " ".join(f"{n}={fmt(r['values'][n])}" for n in names)
                     + f"  misfit {fmt(r['misfit'])}" + ("" if r["exit"] == 0 else f"  FAILED (exit {r['exit']})"))
     os.makedirs(os.path.dirname(os.path.abspath(spec["fitted_case"])), exist_ok=True)

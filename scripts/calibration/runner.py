@@ -150,6 +150,15 @@ class Runner:
         self.records.append(r)
         return r
 
+    def distinct(self, stage=None):
+        """Every run asked for (of one stage), once each, in the order first asked, as last scored (a
+        coarse start run is scored again once the grid correction shifts the targets)."""
+        done = {}
+        for r in self.records:
+            if stage is None or r["stage"] == stage:
+                done[r["dir"]] = r
+        return list(done.values())
+
     def run_many(self, stage, vectors, stages=None):
         n0 = len(self.records)
         with cf.ThreadPoolExecutor(max_workers=self.spec["jobs"]) as ex:
@@ -160,8 +169,13 @@ class Runner:
         return got
 
 
-def misfit(targets, diag, shift=None):
+def residuals(targets, diag, shift=None):
+    """Each target's (d - value - shift) / tolerance."""
     shift = shift or {}
-    return float(sum(t["weight"] * ((diag[target_label(t)] - t["value"] - shift.get(target_label(t), 0.0))
-                                    / t["tolerance"]) ** 2 for t in targets))
+    return np.array([(diag[target_label(t)] - t["value"] - shift.get(target_label(t), 0.0)) / t["tolerance"]
+                     for t in targets])
+
+
+def misfit(targets, diag, shift=None):
+    return float(np.sum(np.array([t["weight"] for t in targets]) * residuals(targets, diag, shift) ** 2))
 

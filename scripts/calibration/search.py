@@ -6,6 +6,7 @@ import types
 import numpy as np
 from scipy.optimize import minimize
 
+from .runner import residuals
 from .spec import fmt, target_label
 
 
@@ -38,7 +39,7 @@ def nelder_mead(runner, space, stage, start, step, max_runs, xtol):
                    bounds=[(0.0, 1.0)] * n,
                    options={"initial_simplex": np.array(simplex), "xatol": xtol, "fatol": 1e-3,
                             "maxfev": max_runs})
-    best = min((r for r in runner.records if r["stage"] == stage), key=lambda r: r["misfit"])
+    best = min(runner.distinct(stage), key=lambda r: r["misfit"])
     return best, types.SimpleNamespace(message=res.message, nfev=res.nfev, uncertainty=None)
 
 
@@ -80,7 +81,6 @@ class ResponseSurface:
         self.terms = quadratic_terms if len(near) >= p + n else linear_terms
         self.coef = np.linalg.lstsq(self.terms(X[near]), R[near], rcond=None)[0]
         self.w = w
-        self.points = len(near)
 
     def residuals(self, x):
         return (self.terms(np.atleast_2d(x)) @ self.coef)[0]
@@ -112,19 +112,17 @@ def surrogate(runner, space, stage, start, radius, max_runs, xtol):
     run-to-run scatter, which a simplex of single runs mistakes for structure. Ends when the region
     is below xtol or after max_runs runs; the answer is the best run."""
     targets = runner.spec["targets"]
-    labels = [target_label(t) for t in targets]
     shift = runner.shift if stage == "coarse" else {}
-    goal = np.array([t["value"] + shift.get(l, 0.0) for t, l in zip(targets, labels)])
-    tol = np.array([t["tolerance"] for t in targets])
     w = np.array([t["weight"] for t in targets])
     n = len(space.p)
 
     def runs():
-        done = {}
-        for rec in runner.records:
-            if rec["stage"] == stage:
-                done[rec["dir"]] = rec
-        return list(done.values())
+        return runner.distinct(stage)
+
+    def model_around(ok, x):
+        X = np.array([space.to_unit(rec["values"]) for rec in ok])
+        R = np.array([residuals(targets, rec["diagnostics"], shift) for rec in ok])
+        return ResponseSurface(X, R, w, x)
 
     r = radius
     runner.run_many(stage, [space.from_unit(x) for x in design(space.to_unit(start), r)])
@@ -139,9 +137,7 @@ def surrogate(runner, space, stage, start, radius, max_runs, xtol):
         if r < xtol:
             message = f"the trust region shrank below xtol ({fmt(xtol)})"
             break
-        X = np.array([space.to_unit(rec["values"]) for rec in ok])
-        R = np.array([[(rec["diagnostics"][l] - g) / s for l, g, s in zip(labels, goal, tol)] for rec in ok])
-        model = ResponseSurface(X, R, w, center)
+        model = model_around(ok, center)
         lo, hi = np.clip(center - r, 0, 1), np.clip(center + r, 0, 1)
         x_new, predicted = model.minimise(lo, hi, [center] + [center + 0.5 * r * e for e in np.eye(n)])
         step = float(np.max(np.abs(x_new - center)))
@@ -162,10 +158,8 @@ def surrogate(runner, space, stage, start, radius, max_runs, xtol):
     sd = None
     if model is not None and best["exit"] == 0:
         # One tolerance of each target as one standard deviation: the fit's standard errors, relative.
-        X = np.array([space.to_unit(rec["values"]) for rec in ok])
-        R = np.array([[(rec["diagnostics"][l] - g) / s for l, g, s in zip(labels, goal, tol)] for rec in ok])
         x = space.to_unit(best["values"])
-        J = ResponseSurface(X, R, w, x).jacobian(x)
+        J = model_around(ok, x).jacobian(x)
         try:
             cov = np.linalg.inv(J.T @ (w[:, None] * J))
             sd = {p["name"]: float(math.sqrt(max(cov[i, i], 0.0)) * math.log(p["upper"] / p["lower"]))

@@ -29,13 +29,33 @@ struct SideRecon {
   Real correction;    // added to the normal-momentum flux seen by cell C
 };
 
+// Fades over 1% of Phi0 on either side of it, so no treatment switches on as a cell crosses Phi0
+// (a settling bed's and a drum's surface cells cross it; a switch turned round-off differences
+// between columns of an x-uniform bed into finite ones).
+KOKKOS_INLINE_FUNCTION Real dense_fade(Real Phi, Real Phi0) {
+  return clamp((Phi - Phi0) / (Real(0.01) * Phi0), Real(0), Real(1));
+}
+KOKKOS_INLINE_FUNCTION Real dilute_fade(Real Phi, Real Phi0) {
+  return clamp((Phi0 - Phi) / (Real(0.01) * Phi0), Real(0), Real(1));
+}
+
+// How still a cell C and the cell B it lies on are, in [0, 1]: 1 at rest, 0 from 1% of the free-fall
+// speed of a cell, sqrt(|g_d| h), on. The rest treatments of a settling bed (a top row's support,
+// the skin merge) act only there: on a drum's surface, which turns at ~8 mm/s, they locked the
+// flowing layer into avalanches (24x24: surface speed 7 mm/s until an avalanche at 38 deg, against
+// a steady 50 mm/s at 30 deg).
+KOKKOS_INLINE_FUNCTION Real stillness(const CellPrim& C, const CellPrim& B, Real g_d, Real h) {
+  const Real u_still = Real(0.01) * kmath::sqrt(kmath::fabs(g_d) * h);
+  const Real speed = max2(kmath::sqrt(C.un * C.un + C.ut * C.ut), kmath::sqrt(B.un * B.un + B.ut * B.ut));
+  return u_still > 0 ? clamp(1 - speed / u_still, Real(0), Real(1)) : Real(0);
+}
+
 // How much a dilute cell C (Phi < Phi0) is a partly filled surface cell resting on the cell B below it
 // (along g), in [0, 1]: its content is then a layer lying on its low face, which carries its whole
 // weight, and its high face carries none. Continuous in B's state and in C's speed (a free surface
 // of cells that switch treatments makes a flowing drum sensitive: tests/test_solver_guess.cpp):
-//  - B carries it as far as B's own pressure holds B's half weight, p_B / (|g_d| Phi_B h / 2): a
-//    settled bed's top row (p_B >= that) fully, a top row still being compacted partly, a cold
-//    dilute cell not at all;
+//  - a dense B carries it fully (B rests itself, resting_pressure), a dilute one as far as its own
+//    pressure holds its half weight, p_B / (|g_d| Phi_B h / 2) (a cold dilute cell not at all);
 //  - only a cell nearly at rest on B is a resting layer: it fades out over normal speeds relative to
 //    B up to 0.1 sqrt(|g_d| h), so a dilute cell falling onto a bed (impact) keeps the dilute
 //    treatment; for the layer's top (which a resting or falling layer does not reach) only motion
@@ -45,10 +65,12 @@ struct SurfaceCellWeights {
   Real top;      // of its layer's top (high face): the speed fade counts only rising motion
 };
 
-KOKKOS_INLINE_FUNCTION SurfaceCellWeights surface_cell_weights(const CellPrim& C, const CellPrim& B, Real g_d, Real h) {
+KOKKOS_INLINE_FUNCTION SurfaceCellWeights surface_cell_weights(const CellPrim& C, const CellPrim& B, Real g_d, Real h,
+                                                                Real Phi0) {
   const Real half_weight_B = Real(0.5) * kmath::fabs(g_d) * B.Phi * h;
   if (g_d == 0 || !(half_weight_B > 0)) return {Real(0), Real(0)};
-  const Real bed_below = clamp(B.p / half_weight_B, Real(0), Real(1));
+  const Real bed_below =
+      max2(stillness(C, B, g_d, h) * dense_fade(B.Phi, Phi0), clamp(B.p / half_weight_B, Real(0), Real(1)));
   const Real u_ref = Real(0.1) * kmath::sqrt(kmath::fabs(g_d) * h);
   const Real du = C.un - B.un;  // relative to the cell it rests on (a drum's bed turns)
   const Real rising = max2(g_d < 0 ? du : -du, Real(0));
@@ -56,17 +78,27 @@ KOKKOS_INLINE_FUNCTION SurfaceCellWeights surface_cell_weights(const CellPrim& C
           bed_below * clamp(1 - rising / u_ref, Real(0), Real(1))};
 }
 
-// Effective cell-centre pressure of such a cell: at least half its weight per unit face,
-// max(p, |g_d| Phi h / 2), in the proportion surface_cell_weights. Dense cells continue it: one with
-// p below half its weight (only a top row still being compacted) keeps a support that fades from
-// the same value at Phi0 to none at Phi0 + 0.01 Phi0, so a cell crossing Phi0 (a drum's bed turns
-// its surface cells through it) sees no jump in its support. A settled bed's top row holds p >= its
-// half weight, where this is p.
-KOKKOS_INLINE_FUNCTION Real resting_pressure(const CellPrim& C, const CellPrim& B, Real g_d, Real h, const Material& mat) {
-  const Real support = max2(Real(0.5) * kmath::fabs(g_d) * C.Phi * h - C.p, Real(0));
-  if (!(support > 0)) return C.p;
-  const Real dense_fade = clamp(1 - (C.Phi - mat.Phi0) / (Real(0.01) * mat.Phi0), Real(0), Real(1));
-  return C.p + dense_fade * surface_cell_weights(C, B, g_d, h).support * support;
+// Effective cell-centre pressure of such a cell resting on B: at least half its weight per unit
+// face, max(p, |g_d| Phi h / 2), in the proportion surface_cell_weights. A dense cell C continues it
+// and adds the weight of a resting skin A above it (A null: not known): a top row whose Phi lies
+// between Phi0 and the packing that carries its half weight had no discrete rest state (issue 17:
+// 4x12 sank at 6e-4 m/s for ever, its Phi constant), now it rests as a partly filled cell does.
+// A settled bed's top row holds p >= its half weight and the skin's, where this is p.
+KOKKOS_INLINE_FUNCTION Real resting_pressure(const CellPrim& C, const CellPrim& B, const CellPrim* A, Real g_d, Real h,
+                                             const Material& mat) {
+  const Real half_weight = Real(0.5) * kmath::fabs(g_d) * C.Phi * h;
+  const Real still = g_d != 0 ? stillness(C, B, g_d, h) : Real(0);
+  Real load = 0;
+  if (A && still > 0)
+    load = dense_fade(C.Phi, mat.Phi0) * dilute_fade(A->Phi, mat.Phi0) * kmath::fabs(g_d) * A->Phi * h *
+           surface_cell_weights(*A, C, g_d, h, mat.Phi0).support;
+  const Real own = max2(half_weight - C.p, Real(0));
+  const Real with_load = max2(half_weight + load - C.p, Real(0));
+  if (!(with_load > 0)) return C.p;
+  // Moving, a dense cell keeps the support only within 1% of Phi0 (no jump as it crosses Phi0).
+  const Real band = clamp(1 - (C.Phi - mat.Phi0) / (Real(0.01) * mat.Phi0), Real(0), Real(1));
+  const Real support = max2(band, still) * own + still * (with_load - own);
+  return C.p + surface_cell_weights(C, B, g_d, h, mat.Phi0).support * support;
 }
 
 // A dilute layer in a cell of height h under gravity g_d is an isothermal atmosphere of scale height
@@ -94,9 +126,9 @@ KOKKOS_INLINE_FUNCTION SideRecon reconstruct_side(const CellPrim& M, const CellP
     // Dense (yield-supported) cell: hydrostatic reconstruction of the pressure. A dilute neighbour
     // above C rests on C: its pressure is its effective one (resting_pressure).
     // C's own is its effective pressure too (on the cell below it; none without gravity along d).
-    const Real pM = g_d > 0 ? resting_pressure(M, C, g_d, h, mat) : M.p;
-    const Real pP = g_d < 0 ? resting_pressure(P, C, g_d, h, mat) : P.p;
-    const Real pC = g_d != 0 ? resting_pressure(C, g_d < 0 ? M : P, g_d, h, mat) : C.p;
+    const Real pM = g_d > 0 ? resting_pressure(M, C, nullptr, g_d, h, mat) : M.p;
+    const Real pP = g_d < 0 ? resting_pressure(P, C, nullptr, g_d, h, mat) : P.p;
+    const Real pC = g_d != 0 ? resting_pressure(C, g_d < 0 ? M : P, g_d < 0 ? &P : &M, g_d, h, mat) : C.p;
     const Real dm = pC - pM - g_d * h * Real(0.5) * (M.Phi + C.Phi);
     const Real dp = pP - pC - g_d * h * Real(0.5) * (C.Phi + P.Phi);
     const Real sigma = limited_slope(dm, dp, lim);
@@ -120,7 +152,7 @@ KOKKOS_INLINE_FUNCTION SideRecon reconstruct_side(const CellPrim& M, const CellP
     // circulated for ever (issue 17). Its high face sees the top of the layer's atmosphere
     // (atmosphere_top_fraction): a cold skin reaches it with nothing, so HLL moves no mass into the
     // empty cell above (the MUSCL value there fed a dust of Phi 1e-6 that fell back at 3e-2 m/s).
-    const SurfaceCellWeights w = surface_cell_weights(C, g_d < 0 ? M : P, g_d, h);
+    const SurfaceCellWeights w = surface_cell_weights(C, g_d < 0 ? M : P, g_d, h, mat.Phi0);
     const Real sw = w.support;
     const bool high_face = s * g_d < 0;
     const Real top = high_face && w.top > 0 ? 1 - w.top * (1 - atmosphere_top_fraction(C, g_d, h)) : Real(1);
@@ -132,6 +164,28 @@ KOKKOS_INLINE_FUNCTION SideRecon reconstruct_side(const CellPrim& M, const CellP
   }
   f.cs = safe_sqrt(sound_speed2(f.Phi, f.T, f.c, mat));
   return r;
+}
+
+// Mass a resting skin C (Phi_C < Phi0) passes into the dense cell B it lies on, per unit face and
+// time, where B has room: B cannot yet carry its own half weight and C's weight. The skin's content
+// lies on its low face, so it falls into B on the free-fall time of a cell, sqrt(h / |g_d|) (at
+// most half of B's sound speed, so a step moves at most cfl / 2 of C's content). B's room fades as
+// B fills: the flux stops where B carries the skin (a settled bed's top row under a resting skin).
+// The skin keeps twice the vacuum threshold: as a vacuum cell it would take HLL's diffusion from
+// the dense face below it (a burst of 4.5e-3 out of the top row on 4x12).
+KOKKOS_INLINE_FUNCTION Real skin_merge_flux(const CellPrim& C, const CellPrim& B, Real g_d, Real h, const Material& mat,
+                                            Real Phi_vacuum) {
+  const Real content = C.Phi - 2 * Phi_vacuum;
+  const Real fades = dilute_fade(C.Phi, mat.Phi0) * dense_fade(B.Phi, mat.Phi0);
+  if (g_d == 0 || !(fades > 0) || !(content > 0)) return 0;
+  const Real g = kmath::fabs(g_d);
+  const Real carries = Real(0.5) * g * B.Phi * h + g * C.Phi * h;
+  const Real room = clamp(1 - B.p / carries, Real(0), Real(1));
+  if (!(room > 0)) return 0;
+  const Real u_ref = Real(0.1) * kmath::sqrt(g * h);
+  const Real resting = clamp(1 - kmath::fabs(C.un - B.un) / u_ref, Real(0), Real(1));
+  const Real speed = min2(kmath::sqrt(g * h), Real(0.5) * safe_sqrt(sound_speed2(B.Phi, B.T, B.c, mat)));
+  return stillness(C, B, g_d, h) * fades * room * resting * content * speed;
 }
 
 // A plane wall: the outside state is the mirror image of the inside face state; no mass, heat or

@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "flow_test_util.hpp"
+#include "kernels/hydrostatic.hpp"
+#include "physics_fixtures.hpp"
 #include "verify/convergence.hpp"
 
 namespace {
@@ -107,22 +109,25 @@ void expect_rest(const Settled& r, const char* what) {
 
 }  // namespace
 
-// The issue's grids were 4x80, 8x40 (lx 0.015) and 16x80 (lx 0.03); these are 4 to 16 cells wide
-// and 20 or 40 high (the bed 16 or 32 rows), the skin a partly filled row in each. At 40 rows
-// |u| falls below 1e-10 m/s by t = 2 s; at 20 rows, by t = 6 s.
+// The issue's grids were 4x80, 8x40 (lx 0.015) and 16x80 (lx 0.03); these are 4 to 64 cells wide
+// and 8 to 40 high, the skin a partly filled row in each. Beds of fewer than ~16 rows did not rest
+// before the skin merge (kernels/hydrostatic.hpp): a top row between Phi0 and the packing that
+// carries its half weight had no discrete rest state (4x12 sank at 6.0e-4 m/s for ever, its Phi
+// constant, its weight held by the yield stress of a compaction that moved no mass). Now every one
+// of these is below 1e-10 m/s by t = 2 s (1e-14 measured).
 TEST(FlowSettledBed, ComesToRestEverywhereAtTheIssueParameters) {
-  const int grids[][3] = {{4, 20, 7}, {8, 40, 3}, {16, 20, 7}};
+  const int grids[][2] = {{4, 8}, {4, 12}, {4, 16}, {4, 20}, {8, 40}, {16, 20}, {64, 12}};
   for (const auto& n : grids) {
     const std::string what = std::to_string(n[0]) + "x" + std::to_string(n[1]);
-    const Settled r = settle(kIssueSet, n[0], n[1], 0.15, n[2]);
+    const Settled r = settle(kIssueSet, n[0], n[1], 0.15, 3.0);
     expect_rest(r, what.c_str());
     EXPECT_GT(r.skin_Phi, 0) << what << ": the test needs a partly filled surface row";
   }
 }
 
-// MODEL.md's defaults: with flow.T_floor 1e-12 the capped yield viscosity makes the last of the
-// settling a creep whose speed decays exponentially, with an e-folding time that grows with the
-// resolution (about 1 s at 4x16, 1.5 s at 4x32, 3.4 s at 8x64). By t = 10 s every cell is below
+// MODEL.md's defaults: the last of the settling is a creep whose speed decays exponentially, with
+// an e-folding time that grows with the resolution (about 1 s at 4x16, 1.5 s at 4x32, 3.4 s at
+// 8x64) and hardly with flow.T_floor (README, "Measured"). By t = 10 s every cell is below
 // 1e-10 m/s, the skin's horizontal velocity included: before the symmetric stress's hourglass term
 // the skin kept u_x = +-6.0e-10 m/s alternating column by column, a mode the node-mean shear did
 // not see, in a skin of no viscosity of its own (T 1e-21).
@@ -174,4 +179,50 @@ TEST(FlowSettledBed, VerifyLithostaticConvergesOnTheSettledState) {
   std::printf("%s", gf::format_table(opt.name, rows).c_str());
   EXPECT_EQ(rows[1].nx, 4);  // verify.refine = "y": a column uniform in x keeps its width
   EXPECT_GE(rows[1].order_l1, 1.5);
+}
+
+// The skin merge of kernels/hydrostatic.hpp, point by point: a skin at rest on a top row that cannot
+// carry it falls in; the flux stops where the row carries the skin, fades out with the cells' speed
+// and across Phi0 on either side, and never moves more than cfl / 2 of the skin
+// per explicit (acoustic) step.
+TEST(FlowSettledBed, SkinFallsIntoTheRowUnderItOnlyWhereThatRowHasRoom) {
+  const gf::Material mat = gf::test::tumbler_material();
+  const Real g = -9.81, h = 0.01, vac = 1e-6;
+  const auto cell = [&](Real Phi, Real p, Real un) {
+    return gf::CellPrim{Phi, un, Real(0), Real(0), Real(0.5), p};
+  };
+  const gf::CellPrim skin = cell(0.02, 0, 0);
+  const Real carries = 0.5 * 9.81 * 0.57 * h + 9.81 * 0.02 * h;  // the row's half weight and the skin
+  const auto flux_into = [&](const gf::CellPrim& C, const gf::CellPrim& B) {
+    return gf::skin_merge_flux(C, B, g, h, mat, vac);
+  };
+  // Room: the row's p below what it must carry. The flux falls as p rises and is zero from there on.
+  Real last = 1e30;
+  for (Real frac : {0.0, 0.25, 0.5, 0.75, 0.999}) {
+    const Real F = flux_into(skin, cell(0.57, frac * carries, 0));
+    EXPECT_GT(F, 0) << frac;
+    EXPECT_LT(F, last) << frac;
+    last = F;
+    // Bounded by half the row's sound speed: an acoustic step (dt <= cfl h / c) moves <= cfl / 2 of it.
+    const Real c = std::sqrt(gf::sound_speed2(0.57, 0, 0.5, mat));
+    EXPECT_LE(F, 0.5 * c * skin.Phi) << frac;
+  }
+  EXPECT_EQ(flux_into(skin, cell(0.57, carries, 0)), 0);
+  EXPECT_EQ(flux_into(skin, cell(0.57, 2 * carries, 0)), 0);
+  // Only at rest: from 1% of a cell's free-fall speed on (a skin falling onto the row, or a drum's
+  // turning surface, skin and row moving together) nothing merges.
+  const gf::CellPrim row = cell(0.57, 0.2 * carries, 0);
+  const Real u_still = 0.01 * std::sqrt(9.81 * h);
+  EXPECT_GT(flux_into(cell(0.02, 0, -0.5 * u_still), row), 0);
+  EXPECT_LT(flux_into(cell(0.02, 0, -0.5 * u_still), row), flux_into(skin, row));
+  EXPECT_EQ(flux_into(cell(0.02, 0, -u_still), row), 0);
+  EXPECT_EQ(flux_into(cell(0.02, 0, 2 * u_still), cell(0.57, 0.2 * carries, 2 * u_still)), 0);
+  // Continuous across Phi0 on both sides: nothing switches on as a cell crosses it.
+  EXPECT_EQ(flux_into(cell(mat.Phi0, 0, 0), row), 0);
+  EXPECT_LT(flux_into(cell(mat.Phi0 * (1 - 1e-6), 0, 0), row), 1e-3 * flux_into(cell(0.98 * mat.Phi0, 0, 0), row));
+  EXPECT_EQ(flux_into(skin, cell(mat.Phi0, 0, 0)), 0);
+  EXPECT_LT(flux_into(skin, cell(mat.Phi0 * (1 + 1e-6), 0, 0)), 1e-3 * flux_into(skin, row));
+  // A skin at twice the vacuum threshold keeps what it has (a vacuum cell takes HLL's diffusion).
+  EXPECT_EQ(flux_into(cell(2 * vac, 0, 0), row), 0);
+  EXPECT_GT(flux_into(cell(3 * vac, 0, 0), row), 0);
 }

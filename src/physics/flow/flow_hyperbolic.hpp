@@ -83,7 +83,20 @@ struct FlowFaceFlux {
     FlowFlux f;
     if (face == 0 && wall_lo[d]) f = wall_flux(sr.face, Phi_vacuum, false);
     else if (face == n && wall_hi[d]) f = wall_flux(sl.face, Phi_vacuum, true);
-    else f = hllc_flux(sl.face, sr.face, Phi_vacuum);
+    else {
+      f = hllc_flux(sl.face, sr.face, Phi_vacuum);
+      // A resting skin falls into the dense cell under it where that cell has room (hydrostatic.hpp).
+      const Real merge =
+          gd < 0 ? -skin_merge_flux(R, L, gd, h, mat, Phi_vacuum) : skin_merge_flux(L, R, gd, h, mat, Phi_vacuum);
+      if (merge != 0) {
+        const CellPrim& skin = gd < 0 ? R : L;
+        f.mass += merge;
+        f.mom_n += merge * skin.un;
+        f.mom_t += merge * skin.ut;
+        f.heat += merge * skin.T;
+        f.small += merge * skin.c;
+      }
+    }
     FluxVec<NV> out;
     corr_left = sl.correction;
     corr_right = sr.correction;

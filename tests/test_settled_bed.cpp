@@ -114,7 +114,7 @@ void expect_rest(const Settled& r, const char* what) {
 // before the skin merge (kernels/hydrostatic.hpp): a top row between Phi0 and the packing that
 // carries its half weight had no discrete rest state (4x12 sank at 6.0e-4 m/s for ever, its Phi
 // constant, its weight held by the yield stress of a compaction that moved no mass). Now every one
-// of these is below 1e-10 m/s by t = 2 s (1e-14 measured).
+// of these is below 1e-10 m/s by t = 3 s (1e-14 measured).
 TEST(FlowSettledBed, ComesToRestEverywhereAtTheIssueParameters) {
   const int grids[][2] = {{4, 8}, {4, 12}, {4, 16}, {4, 20}, {8, 40}, {16, 20}, {64, 12}};
   for (const auto& n : grids) {

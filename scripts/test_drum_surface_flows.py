@@ -1,0 +1,44 @@
+#!/usr/bin/python3
+"""Solver check: the default drum's surface flows. The paper's tumbler turns in the rolling regime
+(Froude number Omega^2 R / g = 2.5e-4): a continuous flowing layer runs down the surface, much faster
+than the wall (Omega R = 15.7 mm/s). Runs granflow's tumbler on its default grid (24x24, explicit
+pressure) to t = 5 s and asserts that scripts/drum_flow.py's surface speed u_s at t = 3, 4 and 5 s
+(after the 2 s spin-up) is above 2 Omega R. Measured: 65, 64, 53 mm/s. A treatment of resting cells
+that held the turning surface still (issue 17's rest treatments before they were gated to rest)
+gave 8.0, 7.8, 7.7 mm/s: the surface turned with the drum until it avalanched at 38 deg, and every
+other test passed.
+Usage: /usr/bin/python3 scripts/test_drum_surface_flows.py GRANFLOW [OUT_DIR]
+"""
+import csv
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+OMEGA_R = 2 * math.pi * 0.05 * 0.05  # cases/tumbler.toml: 0.05 rev/s, radius 0.05 m
+
+
+def main(argv):
+    granflow = argv[0]
+    with tempfile.TemporaryDirectory() as tmp:
+        out = argv[1] if len(argv) > 1 else os.path.join(tmp, "drum")
+        cmd = [granflow, "run", os.path.join(ROOT, "cases", "tumbler.toml"), "--out", out,
+               "--set", "time.t_end=5", "--set", "output.checkpoint_interval=0"]
+        r = subprocess.run(cmd, capture_output=True, text=True)
+        if r.returncode != 0:
+            print(r.stdout[-2000:], r.stderr[-2000:])
+            print(f"FAIL granflow exited {r.returncode}")
+            return 1
+        with open(os.path.join(out, "time_series.csv")) as f:
+            rows = [row for row in csv.DictReader(f) if 3.0 <= float(row["time"]) <= 5.0]
+    speeds = [float(row["u_s"]) for row in rows]
+    print("surface speed u_s at t = " + ", ".join(f"{row['time']} s: {1e3 * u:.1f} mm/s" for row, u in zip(rows, speeds)))
+    ok = len(speeds) == 3 and all(u > 2 * OMEGA_R for u in speeds)
+    print(("ok   " if ok else "FAIL ") + f"every u_s above 2 Omega R = {2e3 * OMEGA_R:.1f} mm/s")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

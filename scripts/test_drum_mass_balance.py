@@ -8,30 +8,17 @@ exact only for a steady drum: at t = 3 s the bed is still spinning up (1.106 her
 downslope transport were numerical flux, or whose bed slipped at the wall, fails it (16x16: 0.84).
 Usage: /usr/bin/python3 scripts/test_drum_mass_balance.py GRANFLOW [OUT_DIR]
 """
-import csv
-import os
-import subprocess
 import sys
-import tempfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from drum_run import tumbler_time_series
 
 
 def main(argv):
-    granflow = argv[0]
-    with tempfile.TemporaryDirectory() as tmp:
-        out = argv[1] if len(argv) > 1 else os.path.join(tmp, "drum")
-        cmd = [granflow, "run", os.path.join(ROOT, "cases", "tumbler.toml"), "--out", out]
-        for s in ("grid.nx=32", "grid.ny=32", "time.t_end=8", "flow.pressure=implicit",
-                  "tumbler.experimental_implicit=true", "output.checkpoint_interval=0"):
-            cmd += ["--set", s]
-        r = subprocess.run(cmd, capture_output=True, text=True)
-        if r.returncode != 0:
-            print(r.stdout[-2000:], r.stderr[-2000:])
-            print(f"FAIL granflow exited {r.returncode}")
-            return 1
-        with open(os.path.join(out, "time_series.csv")) as f:
-            rows = [row for row in csv.DictReader(f) if 4.0 <= float(row["time"]) <= 8.0]
+    rows = tumbler_time_series(argv[0], ("grid.nx=32", "grid.ny=32", "time.t_end=8", "flow.pressure=implicit",
+                                         "tumbler.experimental_implicit=true"), 4.0, 8.0,
+                               argv[1] if len(argv) > 1 else None)
+    if rows is None:
+        return 1
     ratios = [float(row["ratio"]) for row in rows]
     mean = sum(ratios) / len(ratios)
     print("mass-balance ratio at t = " + ", ".join(f"{row['time']} s: {x:.4f}" for row, x in zip(rows, ratios)))

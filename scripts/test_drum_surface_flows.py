@@ -9,30 +9,18 @@ gave 8.0, 7.8, 7.7 mm/s: the surface turned with the drum until it avalanched at
 other test passed.
 Usage: /usr/bin/python3 scripts/test_drum_surface_flows.py GRANFLOW [OUT_DIR]
 """
-import csv
 import math
-import os
-import subprocess
 import sys
-import tempfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from drum_run import tumbler_time_series
+
 OMEGA_R = 2 * math.pi * 0.05 * 0.05  # cases/tumbler.toml: 0.05 rev/s, radius 0.05 m
 
 
 def main(argv):
-    granflow = argv[0]
-    with tempfile.TemporaryDirectory() as tmp:
-        out = argv[1] if len(argv) > 1 else os.path.join(tmp, "drum")
-        cmd = [granflow, "run", os.path.join(ROOT, "cases", "tumbler.toml"), "--out", out,
-               "--set", "time.t_end=5", "--set", "output.checkpoint_interval=0"]
-        r = subprocess.run(cmd, capture_output=True, text=True)
-        if r.returncode != 0:
-            print(r.stdout[-2000:], r.stderr[-2000:])
-            print(f"FAIL granflow exited {r.returncode}")
-            return 1
-        with open(os.path.join(out, "time_series.csv")) as f:
-            rows = [row for row in csv.DictReader(f) if 3.0 <= float(row["time"]) <= 5.0]
+    rows = tumbler_time_series(argv[0], ("time.t_end=5",), 3.0, 5.0, argv[1] if len(argv) > 1 else None)
+    if rows is None:
+        return 1
     speeds = [float(row["u_s"]) for row in rows]
     print("surface speed u_s at t = " + ", ".join(f"{row['time']} s: {1e3 * u:.1f} mm/s" for row, u in zip(rows, speeds)))
     ok = len(speeds) == 3 and all(u > 2 * OMEGA_R for u in speeds)

@@ -54,8 +54,9 @@ KOKKOS_INLINE_FUNCTION Real stillness(const CellPrim& C, const CellPrim& B, Real
 // (along g), in [0, 1]: its content is then a layer lying on its low face, which carries its whole
 // weight, and its high face carries none. Continuous in B's state and in C's speed (a free surface
 // of cells that switch treatments makes a flowing drum sensitive: tests/test_solver_guess.cpp):
-//  - a dense B carries it fully (B rests itself, resting_pressure), a dilute one as far as its own
-//    pressure holds its half weight, p_B / (|g_d| Phi_B h / 2) (a cold dilute cell not at all);
+//  - B carries it as far as B's own pressure holds B's half weight, p_B / (|g_d| Phi_B h / 2): a
+//    settled bed's top row (p_B >= that) fully, a cold dilute cell not at all; a dense B at rest
+//    fully, whatever its p (it rests itself then, resting_pressure);
 //  - only a cell nearly at rest on B is a resting layer: it fades out over normal speeds relative to
 //    B up to 0.1 sqrt(|g_d| h), so a dilute cell falling onto a bed (impact) keeps the dilute
 //    treatment; for the layer's top (which a resting or falling layer does not reach) only motion

@@ -3,6 +3,7 @@
 // face between a left cell L and a right cell R along direction d (normal from L to R, spacing h).
 // Momentum is Phi u per unit material density, so its pressure gradient has the constant coefficient 1.
 #include "kernels/eos_inverse.hpp"
+#include "kernels/hydrostatic.hpp"
 #include "kernels/math.hpp"
 
 namespace gf {
@@ -52,14 +53,60 @@ KOKKOS_INLINE_FUNCTION bool free_surface(Real Phi_L, Real Phi_R, Real Phi0) { re
 // (the explicit scheme's rest state), and a free surface (p_f = 0) pushes only the side whose
 // pressure it holds: shared by mass as across the solve's faces, the push of a dense cell on the
 // drum's staircase surface, held there by the yield stress, flung the dust beside it off at 0.5 m/s.
-KOKKOS_INLINE_FUNCTION Real explicit_face_pressure(Real Phi_L, Real Phi_R, Real p_L, Real p_R, Real g_d, Real h) {
-  return max2(min2(p_L + Real(0.5) * Phi_L * g_d * h, p_R - Real(0.5) * Phi_R * g_d * h), Real(0));
+// skin_load adds to the upper cell's extrapolation: a resting skin's content lies on its low face, so
+// it reaches the face with its whole weight, not half (the other half, times resting_skin_fraction).
+KOKKOS_INLINE_FUNCTION Real explicit_face_pressure(Real Phi_L, Real Phi_R, Real p_L, Real p_R, Real g_d, Real h,
+                                                   Real skin_load = 0) {
+  const Real from_L = p_L + Real(0.5) * Phi_L * g_d * h + (g_d > 0 ? skin_load : Real(0));
+  const Real from_R = p_R - Real(0.5) * Phi_R * g_d * h + (g_d < 0 ? skin_load : Real(0));
+  return max2(min2(from_L, from_R), Real(0));
 }
+
+// How much a dilute cell lies at rest on a dense one (the upper and lower cells along g, in the
+// face's normal frame), in [0, 1]: at rest only, faded in across Phi0 on either side, as the
+// explicit scheme's rest treatments (kernels/hydrostatic.hpp). Such a skin's content lies on its
+// low face, so the face carries its whole weight (the skin_load of explicit_face_pressure), the
+// dense cell carries that and its own half weight (resting_support), and the two are no contact
+// even as they close in. Without it a pressureless skin had no rest state on a settled top row: the
+// face held half its weight, the row pushed up against the rest, the two met as a contact held by
+// the row's yield viscosity, and their velocities (skin down, row up) cancelled in the face's mean,
+// moving no mass for ever (issue 17: 4x20 at 1.6e-4 m/s).
+KOKKOS_INLINE_FUNCTION Real resting_skin_fraction(const CellPrim& upper, const CellPrim& lower, Real g_d, Real h,
+                                                  Real Phi0) {
+  if (g_d == 0) return 0;
+  const Real fades = lower.Phi >= Phi0 ? dilute_fade(upper.Phi, Phi0) : Real(0);
+  return fades > 0 ? stillness(upper, lower, g_d, h) * fades : Real(0);
+}
+
+// The pressure a dense cell under a resting skin (or vacuum) pushes its free-surface face with, in
+// the proportion rest (resting_skin_fraction): at least its half weight plus the skin's weight, the
+// explicit scheme's resting_pressure (a top row between Phi0 and the packing that carries its half
+// weight has no other rest state: 4x12 sank at 6.3e-4 m/s).
+KOKKOS_INLINE_FUNCTION Real resting_support(Real Phi, Real p, Real skin_weight, Real rest, Real g_d, Real h) {
+  return p + rest * max2(Real(0.5) * kmath::fabs(g_d) * Phi * h + skin_weight - p, Real(0));
+}
+
 KOKKOS_INLINE_FUNCTION Real explicit_face_push_left(Real Phi_L, Real p_L, Real p_f, Real g_d, Real h) {
   return Real(0.5) * Phi_L * g_d + (p_L - p_f) / h;
 }
 KOKKOS_INLINE_FUNCTION Real explicit_face_push_right(Real Phi_R, Real p_R, Real p_f, Real g_d, Real h) {
   return Real(0.5) * Phi_R * g_d + (p_f - p_R) / h;
+}
+
+// The pushes of a free-surface face outside the pressure solve on its left cell L (A) and right cell
+// R (B), which come in as a contact's (shared by mass) and go out as the face's: each cell against
+// the face pressure, a resting skin's whole weight on it and the dense cell under it carrying that;
+// closing in, still the contact, except in the proportion the skin rests.
+KOKKOS_INLINE_FUNCTION void free_surface_pushes(const CellPrim& L, const CellPrim& R, Real g_d, Real h, Real Phi0,
+                                                Real& A, Real& B) {
+  const Real rest = g_d < 0 ? resting_skin_fraction(R, L, g_d, h, Phi0) : resting_skin_fraction(L, R, g_d, h, Phi0);
+  const Real load = rest * Real(0.5) * kmath::fabs(g_d) * (g_d < 0 ? R.Phi : L.Phi) * h;  // the other half
+  const Real qL = g_d < 0 ? resting_support(L.Phi, L.p, 2 * load, rest, g_d, h) : L.p;
+  const Real qR = g_d > 0 ? resting_support(R.Phi, R.p, 2 * load, rest, g_d, h) : R.p;
+  const Real p_f = explicit_face_pressure(L.Phi, R.Phi, qL, qR, g_d, h, load);
+  const Real w = R.un < L.un ? rest : Real(1);
+  A = w * explicit_face_push_left(L.Phi, qL, p_f, g_d, h) + (1 - w) * A;
+  B = w * explicit_face_push_right(R.Phi, qR, p_f, g_d, h) + (1 - w) * B;
 }
 
 // Normal acceleration of the momentum at the face: gravity on the face's material Phi_g less the

@@ -147,6 +147,51 @@ TEST(AllSpeedAcoustic, ConvergesToTheExactWaveAtAcousticCflBelowOne) {
     EXPECT_GT(order, 0.8);
   }
 }
+// Issue 17 under the implicit step: a skin at rest on a top row (free-surface face, outside the solve)
+// is in balance once the row carries its half weight and the skin's whole weight: the row's push
+// vanishes, and the skin's (B) is +w_skin / (2 h), which its top face's -w_skin / (2 h) (the upper
+// half of its weight, against vacuum) cancels. A row with less still rests (it carries that at rest,
+// as in the explicit scheme), one with more is pushed up. Moving (from 1% of a cell's free-fall
+// speed on) the face is what it was: half the skin's weight on it (B = 0, so the skin falls), and
+// closing in a contact.
+TEST(AllSpeedFaces, ARestingSkinRestsOnTheRowThatCarriesIt) {
+  const double g = -9.81, h = 0.005, Phi0 = 0.56, Ps = 0.02, Pr = 0.58;
+  const double skin_w = std::fabs(g) * Ps * h, half_row = 0.5 * std::fabs(g) * Pr * h;
+  const auto pushes = [&](double p_row, double u_skin, double& A, double& B) {
+    const gf::CellPrim row{Pr, 0, 0, 0, 0.5, p_row}, skin{Ps, u_skin, 0, 0, 0.5, 0};
+    A = 11;  // the contact's pushes, recognisable
+    B = 13;
+    gf::free_surface_pushes(row, skin, g, h, Phi0, A, B);
+  };
+  double A, B;
+  for (double p_row : {half_row + skin_w, half_row}) {  // carried, and with room
+    pushes(p_row, 0, A, B);
+    EXPECT_NEAR(A, 0, 1e-13) << p_row;
+    EXPECT_NEAR(B, 0.5 * skin_w / h, 1e-13) << p_row;
+  }
+  pushes(half_row + 2 * skin_w, 0, A, B);  // over-pressed: the row pushes up, the skin rests
+  EXPECT_NEAR(A, skin_w / h, 1e-12);
+  EXPECT_NEAR(B, 0.5 * skin_w / h, 1e-13);
+  // Moving apart at 1% of sqrt(|g| h): half the skin's weight on the face, as before the fix.
+  const double u_still = 0.01 * std::sqrt(std::fabs(g) * h);
+  pushes(half_row + skin_w, u_still, A, B);
+  EXPECT_NEAR(B, 0, 1e-13);
+  // Closing in: the balance and the contact mixed at half that speed, the contact from it on.
+  pushes(half_row + skin_w, -0.5 * u_still, A, B);
+  EXPECT_GT(B, 0.5 * skin_w / h);
+  EXPECT_LT(B, 13);
+  pushes(half_row + skin_w, -u_still, A, B);
+  EXPECT_EQ(A, 11);
+  EXPECT_EQ(B, 13);
+  // A dense cell over a dilute one (the dilute cell below) is no resting skin: the plain pushes.
+  const gf::CellPrim dust{Ps, 0, 0, 0, 0.5, 0}, top{Pr, 0, 0, 0, 0.5, half_row};
+  A = 11;
+  B = 13;
+  gf::free_surface_pushes(dust, top, g, h, Phi0, A, B);
+  const double pf = gf::explicit_face_pressure(Ps, Pr, 0, half_row, g, h);
+  EXPECT_EQ(A, gf::explicit_face_push_left(Ps, 0, pf, g, h));
+  EXPECT_EQ(B, gf::explicit_face_push_right(Pr, half_row, pf, g, h));
+}
 
 // The discrete lithostatic state (flow_case.cpp; the explicit scheme's too) stays at rest at 100x
 // the explicit step.

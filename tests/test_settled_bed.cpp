@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "flow_test_util.hpp"
@@ -120,6 +121,32 @@ TEST(FlowSettledBed, ComesToRestEverywhereAtTheIssueParameters) {
   for (const auto& n : grids) {
     const std::string what = std::to_string(n[0]) + "x" + std::to_string(n[1]);
     const Settled r = settle(kIssueSet, n[0], n[1], 0.15, 3.0);
+    expect_rest(r, what.c_str());
+    EXPECT_GT(r.skin_Phi, 0) << what << ": the test needs a partly filled surface row";
+  }
+}
+
+// The same beds under the implicit pressure step (issue 14's all-speed step). Its free-surface faces
+// are explicit (kernels/allspeed.hpp) and had neither of the explicit scheme's rest treatments:
+// 4x20 kept a stationary velocity that moved no mass (max |u| 1.6e-4 m/s from t = 3 s to 160 s: a
+// pressureless skin hung on the top row's yield viscosity with half its weight unsupported, the
+// skin falling and the row rising, their mean at the face zero), and 4x12 the explicit scheme's
+// former gap (a top row that cannot carry its half weight, the skin too thin to fill it: 6.3e-4 m/s
+// at t = 20 s).
+// Now a resting skin's whole weight is on its low face, the row under it carries it (and its own
+// half weight) at rest, and a skin on a row with room falls in. Measured at t = 10 s: max |u|
+// 8.5e-12 m/s on 4x12 and 64x12 (the slowest: 3.9e-10 at 8 s), 2e-15 ... 5.3e-14 on the others; the
+// settled columns are the explicit scheme's (L1 against the exact column 2.471e-4 on 4x20, 6.208e-5
+// on 8x40, 1.554e-5 on 4x80, as there). The solves run to 1e-12, as in the x-uniform test: at the
+// default 1e-9 the solvers' own error spreads the column masses by up to 5e-12 during the settling.
+TEST(FlowSettledBed, ImplicitStepComesToRestEverywhereAtTheIssueParameters) {
+  const int grids[][2] = {{4, 8}, {4, 12}, {4, 16}, {4, 20}, {4, 80}, {8, 40}, {16, 20}, {64, 12}};
+  std::vector<std::string> sets = kIssueSet;
+  sets.push_back("flow.pressure=implicit");
+  sets.push_back("flow.solver_rtol=1e-12");
+  for (const auto& n : grids) {
+    const std::string what = std::to_string(n[0]) + "x" + std::to_string(n[1]) + " implicit";
+    const Settled r = settle(sets, n[0], n[1], 0.15, 10.0);
     expect_rest(r, what.c_str());
     EXPECT_GT(r.skin_Phi, 0) << what << ": the test needs a partly filled surface row";
   }

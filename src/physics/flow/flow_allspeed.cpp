@@ -135,16 +135,20 @@ void FlowAllSpeedStep<kSeg>::face_accelerations(const Array4& W, const Array4& P
     } else if (M(k, j, i) > 0) {
       A(k, j, i) = face_acceleration(gravity_face_Phi(PL, PR, gd, vac), pL, pR, gd, h);
       B(k, j, i) = 0;
-    } else if (free_surface(PL, PR, Phi0) && !(W(wUx + d, k, j, i) < W(wUx + d, k, jl, il))) {
-      const Real p_f = explicit_face_pressure(PL, PR, pL, pR, gd, h);
-      A(k, j, i) = explicit_face_push_left(PL, pL, p_f, gd, h);
-      B(k, j, i) = explicit_face_push_right(PR, pR, p_f, gd, h);
-    } else {  // shared by mass, as the solve's faces (split, a bed at 100 g broke up, and a landing
-              // layer fell into the bed under it unchecked, beyond Phimax)
+    } else {
+      // Closing in, a contact: shared by mass, as the solve's faces (split, a bed at 100 g broke up,
+      // and a landing layer fell into the bed under it unchecked, beyond Phimax).
       const Real a = face_acceleration(Real(0.5) * (PL + PR), pL, pR, gd, h);
       const Real kL = pf.volume(k, jl, il), kR = pf.volume(k, j, i);
-      A(k, j, i) = a * kL * impulse_share(PL, kL, PR, kR);
-      B(k, j, i) = a * kR * impulse_share(PR, kR, PL, kL);
+      Real Af = a * kL * impulse_share(PL, kL, PR, kR), Bf = a * kR * impulse_share(PR, kR, PL, kL);
+      if (free_surface(PL, PR, Phi0)) {
+        const int t = 1 - d;
+        const CellPrim cL{PL, W(wUx + d, k, jl, il), W(wUx + t, k, jl, il), W(wT, k, jl, il), W(wC, k, jl, il), pL};
+        const CellPrim cR{PR, W(wUx + d, k, j, i), W(wUx + t, k, j, i), W(wT, k, j, i), W(wC, k, j, i), pR};
+        free_surface_pushes(cL, cR, gd, h, Phi0, Af, Bf);
+      }
+      A(k, j, i) = Af;
+      B(k, j, i) = Bf;
     }
   };
   par_for("allspeed_face_acceleration_x", face_box(g, 0), KOKKOS_LAMBDA(const int k, const int j, const int i) {
@@ -195,8 +199,9 @@ void FlowAllSpeedStep<kSeg>::explicit_mass_flux(const Array4& W, const Real dt) 
   // drum's rising surface shed by numerical diffusion filled the drum above it within a second),
   // plus gravity on the pressure solve's faces (an explicit face's went to the momentum,
   // FaceSet::Explicit).
-  const auto face = KOKKOS_LAMBDA(const Array3& E, const Array3& M, const int d, const Real gd, const int k,
-                                  const int j, const int i) {
+  const Material mat = setup_.material;
+  const auto face = KOKKOS_LAMBDA(const Array3& E, const Array3& M, const int d, const Real gd, const Real h,
+                                  const int k, const int j, const int i) {
     if (!(pf.aperture(d, k, j, i) > 0)) {
       E(k, j, i) = 0;
       return;
@@ -205,13 +210,25 @@ void FlowAllSpeedStep<kSeg>::explicit_mass_flux(const Array4& W, const Real dt) 
     const Real PL = W(wPhi, k, st.jl, st.il), PR = W(wPhi, k, j, i);
     const FaceStates s = muscl_face(W(wPhi, k, st.jll, st.ill), PL, PR, W(wPhi, k, st.jr, st.ir), lim);
     const Real u_f = Real(0.5) * (W(wUx + d, k, st.jl, st.il) + W(wUx + d, k, j, i));
-    E(k, j, i) = upwind_mass_flux(PL, PR, s.left, s.right, u_f, vac) + M(k, j, i) * dt * gravity_face_Phi(PL, PR, gd, vac) * gd;
+    Real merge = 0;
+    if (!(M(k, j, i) > 0) && gd != 0) {
+      // A resting skin falls into the dense cell under it where that cell has room (the explicit
+      // scheme's skin merge, kernels/hydrostatic.hpp); at most half the skin per step.
+      const int jl = st.jl, il = st.il, t = 1 - d;
+      const CellPrim cL{PL, W(wUx + d, k, jl, il), W(wUx + t, k, jl, il), W(wT, k, jl, il), W(wC, k, jl, il), W(wP, k, jl, il)};
+      const CellPrim cR{PR, W(wUx + d, k, j, i), W(wUx + t, k, j, i), W(wT, k, j, i), W(wC, k, j, i), W(wP, k, j, i)};
+      merge = gd < 0 ? -skin_merge_flux(cR, cL, gd, h, mat, vac) : skin_merge_flux(cL, cR, gd, h, mat, vac);
+      const Real cap = Real(0.5) * (gd < 0 ? PR : PL) * h / dt;
+      merge = clamp(merge, -cap, cap);
+    }
+    E(k, j, i) = upwind_mass_flux(PL, PR, s.left, s.right, u_f, vac) + merge +
+                 M(k, j, i) * dt * gravity_face_Phi(PL, PR, gd, vac) * gd;
   };
   par_for("allspeed_explicit_flux_x", face_box(g, 0), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    face(Ex, Mx, 0, gx, k, j, i);
+    face(Ex, Mx, 0, gx, g.dx, k, j, i);
   });
   par_for("allspeed_explicit_flux_y", face_box(g, 1), KOKKOS_LAMBDA(const int k, const int j, const int i) {
-    face(Ey, My, 1, gy, k, j, i);
+    face(Ey, My, 1, gy, g.dy, k, j, i);
   });
   const Real cx = dt / g.dx, cy = dt / g.dy;
   par_for("allspeed_rhs", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {

@@ -11,13 +11,14 @@
 //     yield stress that holds the momentum holds the mass too (kernels/allspeed.hpp).
 //  1. A^n: the face accelerations a_f = Phi_f^g g_f - grad_f p^n, each face's impulse shared by its
 //     two cells in proportion to their mass; an explicit free-surface face pushes each cell
-//     against its face pressure, which is 0 at a free surface.
+//     against its face pressure, which is 0 at a free surface (at rest a skin's whole weight, which
+//     the dense cell under it carries: kernels/allspeed.hpp).
 //  2. The viscous solve on u^n + dt A^n / Phi (it sees the whole acceleration; Basilisk's centred
 //     solver does the same), after which dt A^n of the pressure solve's faces is taken out again:
 //     the predicted velocity u^v. Without viscosity only the explicit faces' part is added.
 //  3. Pressure: the face mass flux F_f = E_f - dt grad_f p with the explicit part
 //     E_f = Phi_f u^v_f + dt Phi_f^g g_f (the upwind side's MUSCL Phi; gravity only on the solve's
-//     faces) and Phi^{n+1} = Phi_eos(p^{n+1}; T, c) in every cell gives
+//     faces; a resting skin's merge into the row under it on the others) and Phi^{n+1} = Phi_eos(p^{n+1}; T, c) in every cell gives
 //       Phi_eos(p_i) + sum_f w_f (p_i - p_j) = b_i,   w_f = dt^2 A_f / (V h_f),
 //       b_i = Phi_i^n - (dt / V) sum_f A_f E_f,
 //     a monotone concave diagonal plus a symmetric M-matrix (Casulli and Zanolli's mildly nonlinear

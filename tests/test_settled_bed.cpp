@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -152,16 +153,46 @@ TEST(FlowSettledBed, ImplicitStepComesToRestEverywhereAtTheIssueParameters) {
   }
 }
 
-// MODEL.md's defaults: the last of the settling is a creep whose speed decays exponentially, with
-// an e-folding time that grows with the resolution (about 1 s at 4x16, 1.5 s at 4x32, 3.4 s at
-// 8x64) and hardly with flow.T_floor (README, "Measured"). By t = 10 s every cell is below
-// 1e-10 m/s, the skin's horizontal velocity included: before the symmetric stress's hourglass term
-// the skin kept u_x = +-6.0e-10 m/s alternating column by column, a mode the node-mean shear did
-// not see, in a skin of no viscosity of its own (T 1e-21).
+// MODEL.md's defaults: the last of the settling is the creep of the capped yield viscosity (next
+// test), decaying exponentially, faster on coarse grids (e-folding about 1 s at 4x16, 1.6 s at 4x32).
+// By t = 10 s every cell of 4x16 is below 1e-10 m/s, the skin's horizontal velocity included: before
+// the symmetric stress's hourglass term the skin kept u_x = +-6.0e-10 m/s alternating column by
+// column, a mode the node-mean shear did not see, in a skin of no viscosity of its own (T 1e-21).
 TEST(FlowSettledBed, ComesToRestEverywhereAtTheModelDefaults) {
   const Settled r = settle({}, 4, 16, 0.1, 10.0);
   expect_rest(r, "4x16");
   EXPECT_GT(r.skin_Phi, 0) << "the test needs a partly filled surface row";
+}
+
+// Why finer beds at the defaults creep for longer, and that it is the regularisation's: a cell
+// cooled to T = 0 is rigid in the model (eta = eta0 p_y / sqrt(T) diverges), the floor
+// flow.T_floor caps it at eta0 p_y / sqrt(T_floor) (MODEL.md), and the capped bed creeps like a
+// Kelvin-Voigt solid under the small imbalance left when it froze, at a speed inversely
+// proportional to the cap. On 4x32 (max |u| 4.8e-6 m/s at t = 2 s with the default 1e-12) the speed
+// at a given time is proportional to sqrt(T_floor): 5.12e-8 at 1e-16, 5.11e-10 at 1e-20, its decay
+// the same (e-folding 1.6 s, the scheme's relaxation of the imbalance, which halving the cfl
+// slows to 2.6 s). In the model's limit T_floor -> 0 the bed rests; at 1e-20 it is below 1e-10 m/s
+// everywhere by t = 6 s (4.5e-11 expected from the decay). The default floor stays 1e-12: at 1e-20
+// the 24x24 drum's viscous solve takes more CG iterations (37 against 31 per step at t = 3-8 s, 160
+// against 81 in the first second), and its figures and the calibrated case were measured at 1e-12.
+TEST(FlowSettledBed, DefaultsCreepIsTheViscosityCapsAndStopsWithIt) {
+  const auto speed_at = [](const char* floor, std::initializer_list<double> times) {
+    auto s = build("lithostatic", {std::string("flow.T_floor=") + floor, "grid.nx=4", "grid.ny=32",
+                                   "grid.lx=0.0125", "boundary.x=periodic"});
+    std::vector<double> speeds;
+    for (double t : times) {
+      run_to(*s, t);
+      speeds.push_back(flow(*s).max_speed());
+      std::printf("4x32 at the defaults, T_floor %s, t = %g s: max |u| %.3e m/s\n", floor, t, speeds.back());
+    }
+    return speeds;
+  };
+  const std::vector<double> at16 = speed_at("1e-16", {2.0});
+  const std::vector<double> at20 = speed_at("1e-20", {2.0, 6.0});
+  // sqrt(1e-16 / 1e-20) = 100: the creep is the cap's, within 10%.
+  EXPECT_NEAR(at16[0] / at20[0], 100.0, 10.0);
+  EXPECT_LE(at20[1], 1e-10);
+  EXPECT_LT(at20[1], at20[0]);
 }
 
 // Issue 17: the viscous operator counted the faces between two ghost cells, which doubled the first

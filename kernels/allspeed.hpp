@@ -63,11 +63,13 @@ KOKKOS_INLINE_FUNCTION Real explicit_face_pressure(Real Phi_L, Real Phi_R, Real 
 }
 
 // How much a dilute cell lies at rest on a dense one (the upper and lower cells along g, in the
-// face's normal frame), in [0, 1]: at rest only, faded in across Phi0 on either side, as the
-// explicit scheme's rest treatments (kernels/hydrostatic.hpp). Such a skin's content lies on its
-// low face, so the face carries its whole weight (the skin_load of explicit_face_pressure), the
-// dense cell carries that and its own half weight (resting_support), and the two are no contact
-// even as they close in. Without it a pressureless skin had no rest state on a settled top row: the
+// face's normal frame), in [0, 1]: at rest only (the explicit scheme's stillness, kernels/
+// hydrostatic.hpp), faded out as the skin nears Phi0; the cell under it counts from Phi0 on (faded
+// in over 1% of Phi0 as in the explicit scheme, 4x80's top row at Phi 0.504, inside the fade, kept
+// a stationary 6.0e-5 m/s; the face switches at Phi0 anyway, free_surface). Such a skin's content
+// lies on its low face, so the face carries its whole weight (the skin_load of
+// explicit_face_pressure), the dense cell carries that and its own half weight (resting_support),
+// and the two are no contact even as they close in. Without it a pressureless skin had no rest state on a settled top row: the
 // face held half its weight, the row pushed up against the rest, the two met as a contact held by
 // the row's yield viscosity, and their velocities (skin down, row up) cancelled in the face's mean,
 // moving no mass for ever (issue 17: 4x20 at 1.6e-4 m/s).

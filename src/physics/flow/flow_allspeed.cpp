@@ -213,12 +213,14 @@ void FlowAllSpeedStep<kSeg>::explicit_mass_flux(const Array4& W, const Real dt) 
     Real merge = 0;
     if (!(M(k, j, i) > 0) && gd != 0) {
       // A resting skin falls into the dense cell under it where that cell has room (the explicit
-      // scheme's skin merge, kernels/hydrostatic.hpp); at most half the skin per step.
+      // scheme's skin merge, kernels/hydrostatic.hpp); at most half the skin per step (of a cut
+      // cell's content, through the open part of the face).
       const int jl = st.jl, il = st.il, t = 1 - d;
       const CellPrim cL{PL, W(wUx + d, k, jl, il), W(wUx + t, k, jl, il), W(wT, k, jl, il), W(wC, k, jl, il), W(wP, k, jl, il)};
       const CellPrim cR{PR, W(wUx + d, k, j, i), W(wUx + t, k, j, i), W(wT, k, j, i), W(wC, k, j, i), W(wP, k, j, i)};
       merge = gd < 0 ? -skin_merge_flux(cR, cL, gd, h, mat, vac) : skin_merge_flux(cL, cR, gd, h, mat, vac);
-      const Real cap = Real(0.5) * (gd < 0 ? PR : PL) * h / dt;
+      const Real skin_volume = gd < 0 ? pf.volume(k, j, i) : pf.volume(k, jl, il);
+      const Real cap = Real(0.5) * (gd < 0 ? PR : PL) * skin_volume * h / (dt * pf.aperture(d, k, j, i));
       merge = clamp(merge, -cap, cap);
     }
     E(k, j, i) = upwind_mass_flux(PL, PR, s.left, s.right, u_f, vac) + merge +

@@ -189,6 +189,13 @@ KOKKOS_INLINE_FUNCTION Real skin_merge_flux(const CellPrim& C, const CellPrim& B
   return stillness(C, B, g_d, h) * fades * room * resting * content * speed;
 }
 
+// The skin merge through a face from its left cell L to its right cell R along g_d (positive from L
+// to R): the upper cell along g is the skin, the lower one the cell it falls into.
+KOKKOS_INLINE_FUNCTION Real face_skin_merge_flux(const CellPrim& L, const CellPrim& R, Real g_d, Real h,
+                                                 const Material& mat, Real Phi_vacuum) {
+  return g_d < 0 ? -skin_merge_flux(R, L, g_d, h, mat, Phi_vacuum) : skin_merge_flux(L, R, g_d, h, mat, Phi_vacuum);
+}
+
 // A plane wall: the outside state is the mirror image of the inside face state; no mass, heat or
 // small particles cross it, the normal momentum flux is the wall pressure of that Riemann problem.
 KOKKOS_INLINE_FUNCTION FlowFlux wall_flux(const FaceState& inside, Real Phi_vacuum, bool wall_on_high_side) {

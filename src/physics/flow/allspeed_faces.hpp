@@ -98,6 +98,12 @@ KOKKOS_INLINE_FUNCTION FaceStencil face_stencil(const Faces& f, int d, int k, in
   return s;
 }
 
+// Cell (k, j, i) of the primitives W in the normal frame of direction d, with the pressure p (the
+// stages read it from W or from the pressure unknown).
+KOKKOS_INLINE_FUNCTION CellPrim face_prim(const Array4& W, int d, int k, int j, int i, Real p) {
+  return {W(wPhi, k, j, i), W(wUx + d, k, j, i), W(wUx + 1 - d, k, j, i), W(wT, k, j, i), W(wC, k, j, i), p};
+}
+
 // Faces of direction d: the low faces of the interior cells plus the last high face.
 inline Box face_box(const Grid& g, int d) {
   Box b = g.interior();

@@ -12,6 +12,7 @@ using namespace flow;
 using allspeed::FaceSet;
 using allspeed::Faces;
 using allspeed::face_box;
+using allspeed::face_prim;
 using allspeed::face_stencil;
 using allspeed::FaceStencil;
 using allspeed::plane_faces;
@@ -142,10 +143,7 @@ void FlowAllSpeedStep<kSeg>::face_accelerations(const Array4& W, const Array4& P
       const Real kL = pf.volume(k, jl, il), kR = pf.volume(k, j, i);
       Real Af = a * kL * impulse_share(PL, kL, PR, kR), Bf = a * kR * impulse_share(PR, kR, PL, kL);
       if (free_surface(PL, PR, Phi0)) {
-        const int t = 1 - d;
-        const CellPrim cL{PL, W(wUx + d, k, jl, il), W(wUx + t, k, jl, il), W(wT, k, jl, il), W(wC, k, jl, il), pL};
-        const CellPrim cR{PR, W(wUx + d, k, j, i), W(wUx + t, k, j, i), W(wT, k, j, i), W(wC, k, j, i), pR};
-        free_surface_pushes(cL, cR, gd, h, Phi0, Af, Bf);
+        free_surface_pushes(face_prim(W, d, k, jl, il, pL), face_prim(W, d, k, j, i, pR), gd, h, Phi0, Af, Bf);
       }
       A(k, j, i) = Af;
       B(k, j, i) = Bf;
@@ -215,10 +213,9 @@ void FlowAllSpeedStep<kSeg>::explicit_mass_flux(const Array4& W, const Real dt) 
       // A resting skin falls into the dense cell under it where that cell has room (the explicit
       // scheme's skin merge, kernels/hydrostatic.hpp); at most half the skin per step (of a cut
       // cell's content, through the open part of the face).
-      const int jl = st.jl, il = st.il, t = 1 - d;
-      const CellPrim cL{PL, W(wUx + d, k, jl, il), W(wUx + t, k, jl, il), W(wT, k, jl, il), W(wC, k, jl, il), W(wP, k, jl, il)};
-      const CellPrim cR{PR, W(wUx + d, k, j, i), W(wUx + t, k, j, i), W(wT, k, j, i), W(wC, k, j, i), W(wP, k, j, i)};
-      merge = gd < 0 ? -skin_merge_flux(cR, cL, gd, h, mat, vac) : skin_merge_flux(cL, cR, gd, h, mat, vac);
+      const int jl = st.jl, il = st.il;
+      merge = face_skin_merge_flux(face_prim(W, d, k, jl, il, W(wP, k, jl, il)), face_prim(W, d, k, j, i, W(wP, k, j, i)),
+                                   gd, h, mat, vac);
       const Real skin_volume = gd < 0 ? pf.volume(k, j, i) : pf.volume(k, jl, il);
       const Real cap = Real(0.5) * (gd < 0 ? PR : PL) * skin_volume * h / (dt * pf.aperture(d, k, j, i));
       merge = clamp(merge, -cap, cap);

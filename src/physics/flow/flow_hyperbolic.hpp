@@ -86,8 +86,7 @@ struct FlowFaceFlux {
     else {
       f = hllc_flux(sl.face, sr.face, Phi_vacuum);
       // A resting skin falls into the dense cell under it where that cell has room (hydrostatic.hpp).
-      const Real merge =
-          gd < 0 ? -skin_merge_flux(R, L, gd, h, mat, Phi_vacuum) : skin_merge_flux(L, R, gd, h, mat, Phi_vacuum);
+      const Real merge = face_skin_merge_flux(L, R, gd, h, mat, Phi_vacuum);
       if (merge != 0) {
         const CellPrim& skin = gd < 0 ? R : L;
         f.mass += merge;

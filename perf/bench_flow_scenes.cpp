@@ -2,7 +2,7 @@
 // registry exactly as `granflow run` builds them (output off), after a spin-up so the implicit solves
 // iterate as in a running case. Counters: cells/s (cell updates per second of wall time) and, for the
 // flow scenes, the viscous CG iterations of the last timed step.
-//   scene_step_tumbler/n/stress: the drum (segregation on), symmetric (0, the default) or gradient
+//   scene_step_tumbler/n/stress: the drum (segregation on, explicit pressure), symmetric (0, the default) or gradient
 //     (1, the paper's literal form) viscous stress: the same preconditioner on both.
 //   scene_step_dam_break/n/seg: the dam break on n x n/2 cells with segregation off (0) or on (1):
 //     a scene pays for segregation only when it has it.
@@ -56,7 +56,7 @@ void scene_step_tumbler(benchmark::State& state) {
   const int n = int(state.range(0));
   const std::string stress = state.range(1) == 0 ? "symmetric" : "gradient";
   auto s = build_case("tumbler.toml", {"grid.nx=" + std::to_string(n), "grid.ny=" + std::to_string(n),
-                                        "flow.viscous_stress=" + stress});
+                                        "flow.pressure=explicit", "flow.viscous_stress=" + stress});
   // 0.02 s of drum rotation: the wall has set the bed moving.
   time_steps(state, *s, gf::bench::smoke_mode() ? 2 : 100, double(n) * n);
 }
@@ -146,7 +146,6 @@ void scene_run_tumbler(benchmark::State& state) {
   const int n = int(state.range(0));
   std::vector<std::string> sets = {"grid.nx=" + std::to_string(n), "grid.ny=" + std::to_string(n),
                                    pressure_key(state.range(1))};
-  if (state.range(1)) sets.push_back("tumbler.experimental_implicit=true");
   time_run(state, "tumbler.toml", sets, gf::bench::smoke_mode() ? 0.002 : 0.1, double(n) * n);
 }
 BENCHMARK(scene_run_tumbler)

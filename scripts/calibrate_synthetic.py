@@ -51,7 +51,7 @@ def main(argv):
     half = a.t_end / 2
     targets = [f'[[target]]\nquantity = "{q}"\nwindow = [{half}, {a.t_end}]\n' for q in ("dynamic_slope", "u_s", "delta_rel")]
     targets += [f'[[target]]\nquantity = "segregation_index"\ntime = {t}\n' for t in (half, a.t_end)]
-    head = ('[calibration]\ncase = "%s"\nset = ["flow.pressure=implicit", "tumbler.experimental_implicit=true",'
+    head = ('[calibration]\ncase = "%s"\nset = ["flow.pressure=implicit",'
             ' "output.interval=0.25", "output.checkpoint_interval=0"]\ncoarse = ["grid.nx=%d", "grid.ny=%d", "time.t_end=%g"]\n'
             'jobs = %d\nmax_runs = 60\nxtol = 0.01\n' % (os.path.join(calibrate.ROOT, "cases", "tumbler.toml"),
                                                           a.grid, a.grid, a.t_end, a.jobs))

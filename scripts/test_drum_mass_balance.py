@@ -14,8 +14,7 @@ from drum_run import tumbler_time_series
 
 
 def main(argv):
-    rows = tumbler_time_series(argv[0], ("grid.nx=32", "grid.ny=32", "time.t_end=8", "flow.pressure=implicit",
-                                         "tumbler.experimental_implicit=true"), 4.0, 8.0,
+    rows = tumbler_time_series(argv[0], ("grid.nx=32", "grid.ny=32", "time.t_end=8", "flow.pressure=implicit"), 4.0, 8.0,
                                argv[1] if len(argv) > 1 else None)
     if rows is None:
         return 1

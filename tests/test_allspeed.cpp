@@ -292,19 +292,10 @@ TEST(FlowDamBreak, ImplicitDepositConvergesToTheExplicitOneWithTheGrid) {
   EXPECT_LE(std::fabs(front_diff[1]), dx[1] + 1e-12);
 }
 
-TEST(AllSpeedInput, TheDrumIsRejectedWithTheKeyNamed) {
-  try {
-    build("tumbler", {"flow.pressure=implicit", "grid.nx=16", "grid.ny=16"});
-    FAIL() << "the drum built with flow.pressure = implicit";
-  } catch (const gf::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("flow.pressure"), std::string::npos) << e.what();
-  }
-}
-
-// The drum's cut cells (development switch): a short run of the tumbler keeps every bound (the run
+// The drum's cut cells: a short run of the tumbler keeps every bound (the run
 // loop checks them after every step) and the mass and small mass to round-off.
 TEST(AllSpeedDrum, TumblerRunsWithinTheBoundsAndConservesMass) {
-  auto s = build("tumbler", {"flow.pressure=implicit", "tumbler.experimental_implicit=true", "grid.nx=16", "grid.ny=16"});
+  auto s = build("tumbler", {"flow.pressure=implicit", "grid.nx=16", "grid.ny=16"});
   const gf::Diagnostics d0 = s->diagnostics();
   gf::RunControl ctl;
   ctl.t_end = 0.5;

@@ -1,5 +1,6 @@
-// The tumbler on a coarse grid for a short time: the embedded drum wall keeps mass and small-particle
-// mass to round-off, bounds hold in every cell at every step, and the moving wall drags the bed.
+// The tumbler on a coarse grid for a short time, with either pressure step: the embedded drum wall keeps
+// mass and small-particle mass to round-off, bounds hold in every cell at every step, and the moving wall
+// drags the bed.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -8,12 +9,16 @@
 #include <cmath>
 
 #include "physics/flow/flow_scene.hpp"
+#include "physics/run_loop.hpp"
 #include "scenes/registry.hpp"
 
 namespace {
 
 using gf::Real;
 using Tumbler = gf::FlowScene<true>;
+
+// Both pressure steps, each named (whatever the case file takes).
+constexpr const char* kSchemes[] = {"flow.pressure=explicit", "flow.pressure=implicit"};
 
 std::unique_ptr<gf::Scene> build_tumbler(std::vector<std::string> sets) {
   sets.push_back("output.enabled=false");
@@ -37,8 +42,8 @@ int run_scanning(Tumbler& s, double t_end) {
         if (Phi != 0 || phi != 0) ++n;  // no mass in covered cells
         return;
       }
-      if (!(Phi >= 0) || !(Phi < gf::phimax(W(gf::flow::wC, k, j, i), mat.packing)) || !(T >= 0) || !(phi >= 0) ||
-          !(phi <= Phi * (1 + 1e-14)))
+      if (!(Phi >= 0) || !(Phi < gf::phimax(W(gf::flow::wC, k, j, i), mat.packing)) || !(T >= 0) ||
+          !(phi >= 0) || !(phi <= Phi * (1 + 1e-14)))
         ++n;
     }, Kokkos::Sum<int>(bad));
     bad_total += bad;
@@ -79,49 +84,76 @@ void run_bounded_and_conservative(Tumbler& s, double t_end) {
   EXPECT_NEAR(d1.total_small, d0.total_small, 1e-12 * d0.total_small);
 }
 
+// The run loop's way (granflow run): a rejected step (bounds, a failed solve) is taken again from the
+// last good state with half the step, up to four times; every accepted step keeps the bounds. Then
+// mass and small mass to 1e-12. Returns the number of rejected steps.
+long long run_with_retries(gf::Scene& s, double t_end) {
+  const auto d0 = s.diagnostics();
+  gf::RunControl ctl;
+  ctl.t_end = t_end;
+  ctl.write_output = false;
+  ctl.progress = false;
+  ctl.step_retries = 4;
+  const gf::RunSummary r = gf::run_scene(s, ctl);
+  const auto d1 = s.diagnostics();
+  EXPECT_NEAR(d1.total_mass, d0.total_mass, 1e-12 * d0.total_mass);
+  EXPECT_NEAR(d1.total_small, d0.total_small, 1e-12 * d0.total_small);
+  std::printf("  %lld steps, %lld rejected\n", r.steps, r.rejected_steps);
+  return r.rejected_steps;
+}
+
 }  // namespace
 
 TEST(Tumbler, CoarseDrumConservesMassKeepsBoundsAndTheWallDragsTheBed) {
-  auto sp = build_tumbler({"grid.nx=24", "grid.ny=24"});
-  auto& s = dynamic_cast<Tumbler&>(*sp);
-  run_bounded_and_conservative(s, 0.3);
-  if (HasFatalFailure()) return;
-  // Below the flowing layer the bed turns with the drum: speed / (|omega| r) close to 1.
-  const double median = deep_bed_speed_ratio(s);
-  std::printf("tumbler 24x24, t = 0.3 s: bed speed / drum speed %.3f\n", median);
-  EXPECT_NEAR(median, 1.0, 0.1);
+  for (const char* pressure : kSchemes) {
+    SCOPED_TRACE(pressure);
+    auto sp = build_tumbler({pressure, "grid.nx=24", "grid.ny=24"});
+    auto& s = dynamic_cast<Tumbler&>(*sp);
+    run_bounded_and_conservative(s, 0.3);
+    if (HasFatalFailure()) return;
+    // Below the flowing layer the bed turns with the drum: speed / (|omega| r) close to 1.
+    const double median = deep_bed_speed_ratio(s);
+    std::printf("tumbler 24x24, %s, t = 0.3 s: bed speed / drum speed %.3f\n", pressure, median);
+    EXPECT_NEAR(median, 1.0, 0.1);
+  }
 }
 
 // The issue's "few seconds": the coarsest tumbler for 2 s (a tenth of a turn, the surface past the
 // repose angle and flowing), bounds every step, mass and small mass to 1e-12, and the bed below the
 // flowing layer still turning with the drum.
 TEST(Tumbler, CoarsestDrumForTwoSecondsStaysBoundedConservativeAndDragged) {
-  auto sp = build_tumbler({"grid.nx=16", "grid.ny=16"});
-  auto& s = dynamic_cast<Tumbler&>(*sp);
-  run_bounded_and_conservative(s, 2.0);
-  if (HasFatalFailure()) return;
-  const double median = deep_bed_speed_ratio(s);
-  std::printf("tumbler 16x16, t = 2 s (%lld steps): bed speed / drum speed %.3f\n",
-              static_cast<long long>(s.state().step), median);
-  EXPECT_NEAR(median, 1.0, 0.1);
+  for (const char* pressure : kSchemes) {
+    SCOPED_TRACE(pressure);
+    auto sp = build_tumbler({pressure, "grid.nx=16", "grid.ny=16"});
+    auto& s = dynamic_cast<Tumbler&>(*sp);
+    run_bounded_and_conservative(s, 2.0);
+    if (HasFatalFailure()) return;
+    const double median = deep_bed_speed_ratio(s);
+    std::printf("tumbler 16x16, %s, t = 2 s (%lld steps): bed speed / drum speed %.3f\n", pressure,
+                static_cast<long long>(s.state().step), median);
+    EXPECT_NEAR(median, 1.0, 0.1);
+  }
 }
 
 // Coulomb wall: without friction (mu = 0) the drum slides past the bed, which stays at rest; with
 // mu = 0.5 the traction needed to spin the bed up (within 0.1 s) is far below mu p, so it sticks like no-slip.
 // Bounds and conservation as for no-slip.
 TEST(Tumbler, CoulombWallSlidesWithoutFrictionAndSticksWithIt) {
-  for (const char* mu : {"tumbler.wall_friction_coefficient=0", "tumbler.wall_friction_coefficient=0.5"}) {
-    auto sp = build_tumbler({"grid.nx=24", "grid.ny=24", "tumbler.wall_friction=coulomb", mu});
-    auto& s = dynamic_cast<Tumbler&>(*sp);
-    SCOPED_TRACE(mu);
-    run_bounded_and_conservative(s, 0.1);
-    if (HasFatalFailure()) return;
-    const double median = deep_bed_speed_ratio(s);
-    std::printf("coulomb wall, %s, t = 0.1 s: bed speed / drum speed %.3f\n", mu, median);
-    if (std::string(mu).back() == '0') {
-      EXPECT_LT(median, 0.1) << mu;
-    } else {
-      EXPECT_NEAR(median, 1.0, 0.1) << mu;
+  for (const char* pressure : kSchemes) {
+    SCOPED_TRACE(pressure);
+    for (const char* mu : {"tumbler.wall_friction_coefficient=0", "tumbler.wall_friction_coefficient=0.5"}) {
+      auto sp = build_tumbler({pressure, "grid.nx=24", "grid.ny=24", "tumbler.wall_friction=coulomb", mu});
+      auto& s = dynamic_cast<Tumbler&>(*sp);
+      SCOPED_TRACE(mu);
+      run_bounded_and_conservative(s, 0.1);
+      if (HasFatalFailure()) return;
+      const double median = deep_bed_speed_ratio(s);
+      std::printf("coulomb wall, %s, %s, t = 0.1 s: bed speed / drum speed %.3f\n", pressure, mu, median);
+      if (std::string(mu).back() == '0') {
+        EXPECT_LT(median, 0.1) << mu;
+      } else {
+        EXPECT_NEAR(median, 1.0, 0.1) << mu;
+      }
     }
   }
 }
@@ -130,17 +162,25 @@ TEST(Tumbler, CoulombWallSlidesWithoutFrictionAndSticksWithIt) {
 // rest, the wall already turning) are the hardest solves of a run. The Coulomb wall's first step took
 // 429 CG iterations at 16x16, over the former limit of 400.
 TEST(Tumbler, CoarsestGridStartsWithEitherWall) {
-  for (const char* wall : {"tumbler.wall_friction=noslip", "tumbler.wall_friction=coulomb"}) {
-    auto sp = build_tumbler({"grid.nx=16", "grid.ny=16", wall});
-    auto& s = dynamic_cast<Tumbler&>(*sp);
-    SCOPED_TRACE(wall);
-    run_bounded_and_conservative(s, 0.01);
+  for (const char* pressure : kSchemes) {
+    SCOPED_TRACE(pressure);
+    for (const char* wall : {"tumbler.wall_friction=noslip", "tumbler.wall_friction=coulomb"}) {
+      auto sp = build_tumbler({pressure, "grid.nx=16", "grid.ny=16", wall});
+      auto& s = dynamic_cast<Tumbler&>(*sp);
+      SCOPED_TRACE(wall);
+      run_bounded_and_conservative(s, 0.01);
+    }
   }
 }
 
+// Ten times the paper's rotation rate and a hundred times its segregation. The implicit step's limit
+// counts the wall's speed in the cut cells (without it its first step was 2e-2 s: a cut cell emptied).
 TEST(Tumbler, ExtremeVariantFastRotationAndStrongSegregationStaysBoundedAndConservative) {
-  auto sp = build_tumbler({"grid.nx=24", "grid.ny=24", "tumbler.rotation_rps=0.5", "segregation.S0=15"});
-  run_bounded_and_conservative(dynamic_cast<Tumbler&>(*sp), 0.2);
+  for (const char* pressure : kSchemes) {
+    SCOPED_TRACE(pressure);
+    auto sp = build_tumbler({pressure, "grid.nx=24", "grid.ny=24", "tumbler.rotation_rps=0.5", "segregation.S0=15"});
+    run_bounded_and_conservative(dynamic_cast<Tumbler&>(*sp), 0.2);
+  }
 }
 
 namespace {
@@ -162,16 +202,26 @@ double mean_radius(Tumbler& s) {
 
 // Issue 6's centrifuging case: at 10 rev/s the centrifugal acceleration (~200 m/s^2) beats gravity
 // twenty times over, the bed is thrown against the wall and must stay bounded and conservative there.
+// The implicit step takes a few steps again smaller (the run loop's retries, as granflow run), and
+// needs the wall's speed in its step limit: at rest at t = 0 its first step had been 2e-2 s.
 TEST(Tumbler, CentrifugingAt10RevPerSecondPressesTheBedToTheWall) {
-  auto sp = build_tumbler({"grid.nx=24", "grid.ny=24", "tumbler.rotation_rps=10"});
-  auto& s = dynamic_cast<Tumbler&>(*sp);
-  const auto d0 = s.diagnostics();
-  const double r0 = mean_radius(s);
-  ASSERT_EQ(run_scanning(s, 0.1), 0);
-  const auto d1 = s.diagnostics();
-  EXPECT_NEAR(d1.total_mass, d0.total_mass, 1e-12 * d0.total_mass);
-  EXPECT_NEAR(d1.total_small, d0.total_small, 1e-12 * d0.total_small);
-  const double r1 = mean_radius(s);
-  std::printf("centrifuging: mean radius of the material %.4f -> %.4f m (R = %.3f m)\n", r0, r1, s.setup().drum_wall.R);
-  EXPECT_GT(r1, r0);
+  for (const char* pressure : kSchemes) {
+    SCOPED_TRACE(pressure);
+    auto sp = build_tumbler({pressure, "grid.nx=24", "grid.ny=24", "tumbler.rotation_rps=10"});
+    auto& s = dynamic_cast<Tumbler&>(*sp);
+    const auto d0 = s.diagnostics();
+    const double r0 = mean_radius(s);
+    if (pressure == kSchemes[0]) {
+      ASSERT_EQ(run_scanning(s, 0.1), 0);
+    } else {
+      run_with_retries(s, 0.1);
+    }
+    const auto d1 = s.diagnostics();
+    EXPECT_NEAR(d1.total_mass, d0.total_mass, 1e-12 * d0.total_mass);
+    EXPECT_NEAR(d1.total_small, d0.total_small, 1e-12 * d0.total_small);
+    const double r1 = mean_radius(s);
+    std::printf("centrifuging, %s: mean radius of the material %.4f -> %.4f m (R = %.3f m)\n", pressure, r0, r1,
+                s.setup().drum_wall.R);
+    EXPECT_GT(r1, r0);
+  }
 }

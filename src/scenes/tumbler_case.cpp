@@ -22,19 +22,10 @@ void declare_tumbler(config::Schema& s) {
            "drum wall: no-slip with the wall velocity, or Coulomb friction (tangential traction <= mu p)");
   s.real("tumbler.wall_friction_coefficient", 0.5, "Coulomb wall friction coefficient mu (wall_friction = coulomb)")
       .non_negative();
-  s.boolean("tumbler.experimental_implicit", false,
-            "allow flow.pressure = implicit on the drum: it reproduces the explicit drum's c(r), its surface angle "
-            "and flowing layer only at a smaller cfl (README, implicit pressure); for development only");
 }
 
 std::unique_ptr<Scene> build_tumbler(const config::Params& p) {
   FlowSetup f = flow_setup_from(p);
-  if (f.implicit_pressure && !p.boolean("tumbler.experimental_implicit"))
-    p.fail("flow.pressure", "the implicit pressure step does not yet reproduce the explicit drum within the grid "
-                            "error at the default cfl (32x32 at 30 s: c(r) within 0.014, but the surface angle 25.5 "
-                            "against 25.9 deg and the flowing layer 14.3 against 15.9 mm, a first-order time error "
-                            "that time.cfl = 0.1 brings within it): use \"explicit\" "
-                            "(tumbler.experimental_implicit = true runs it anyway, for development)");
   const int n = p.integer("grid.nx");
   if (p.integer("grid.ny") != n) p.fail("grid.ny", "the tumbler grid is square: grid.ny must equal grid.nx");
   if (n < 16) p.fail("grid.nx", "the tumbler needs at least 16 cells across");

@@ -33,6 +33,8 @@ FlowAllSpeedStep<kSeg>::FlowAllSpeedStep(const FlowSetup& setup, const EBGeometr
   if (kSeg) {
     Qx_ = Array3("allspeed_qx", nk, nj, ni);
     Qy_ = Array3("allspeed_qy", nk, nj, ni);
+    keep_small_ = Array3("allspeed_keep_small", nk, nj, ni);
+    keep_large_ = Array3("allspeed_keep_large", nk, nj, ni);
   }
   Mx_ = Array3("allspeed_mx", nk, nj, ni);
   My_ = Array3("allspeed_my", nk, nj, ni);
@@ -60,6 +62,11 @@ Real FlowAllSpeedStep<kSeg>::stable_dt(const Array4& W) const {
   const Material mat = setup_.material;
   const Array3 Ax = Ax_, Ay = Ay_, Bx = Bx_, By = By_, Mx = Mx_, My = My_;
   const Faces pf = plane_faces(setup_, eb_);
+  // A turning drum's wall sets its cut cells moving at its own speed within one step (the viscous
+  // solve is implicit), and the step's mass flux carries them with it: the wall's speed counts as
+  // theirs. At rest at t = 0, a drum at 10 rev/s took 2e-2 s steps (0.06 m of wall travel, 10 cells)
+  // and emptied a cut cell.
+  const Real wall_speed = setup_.drum ? kmath::fabs(setup_.omega) * setup_.drum_wall.R : Real(0);
   Real rate = 0;
   par_reduce("allspeed_stable_dt", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i, Real& r) {
     const Real Phi = W(wPhi, k, j, i);
@@ -72,8 +79,9 @@ Real FlowAllSpeedStep<kSeg>::stable_dt(const Array4& W) const {
     // acoustic CFL). A cold bed's sound (the yield part) stays implicit.
     const Real ck = compress_G(Phi, phimax(W(wC, k, j, i), mat.packing)) * safe_sqrt(T);
     // The speed the cell reaches within the step: |u| + dt |A| / Phi. Solve dt (s + dt a) = cfl.
-    const Real s = (g.nx > 1 ? (kmath::fabs(W(wUx, k, j, i)) + ck) / g.dx : Real(0)) +
-                   (g.ny > 1 ? (kmath::fabs(W(wUy, k, j, i)) + ck) / g.dy : Real(0));
+    const Real uw = pf.volume(k, j, i) < 1 ? wall_speed : Real(0);
+    const Real s = (g.nx > 1 ? (max2(kmath::fabs(W(wUx, k, j, i)), uw) + ck) / g.dx : Real(0)) +
+                   (g.ny > 1 ? (max2(kmath::fabs(W(wUy, k, j, i)), uw) + ck) / g.dy : Real(0));
     // A dilute cell may end pressureless, and then only its own content and the pressure of the
     // cell it rests on hold against gravity's explicit part (at most 2 |g_d| Phi dt^2 / h,
     // kernels/allspeed.hpp). With nothing dense below it (along g's main axis) that is free fall,
@@ -354,11 +362,54 @@ void FlowAllSpeedStep<kSeg>::segregation_substep(const Array4& U, const Real dt_
     face(Gy, Qy, 1, k, j, i);
   });
   const Real cx = dt_sub / g.dx, cy = dt_sub / g.dy;
+  // Bounded by construction: the substep's CFL leaves out the small cut cells, whose outflow could
+  // then exceed their content (phi -0.18 at Phi 0.68 in a 0.4% cell of the fast drum), and the
+  // state redistribution after the step, a convex average, spread that below 0 (-1.9e-17 in cells of
+  // c = 0 nearby). Each cell keeps the share of its small outflow its phi covers and of its large
+  // outflow (the small inflow) its Phi - phi covers; a face takes the smaller share of its two
+  // donors. Conservative (face fluxes scaled), and 1 wherever the CFL holds.
+  const Array3 keep_s = keep_small_, keep_l = keep_large_;
+  par_for("allspeed_segregation_shares", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    const Real kap = pf.volume(k, j, i);
+    if (!(kap > 0)) {
+      keep_s(k, j, i) = keep_l(k, j, i) = 1;
+      return;
+    }
+    const Real f[4] = {-cx * Gx(2, k, j, i), cx * Gx(2, k, j, i + 1), -cy * Gy(2, k, j, i), cy * Gy(2, k, j + 1, i)};
+    Real out = 0, in = 0;  // small leaving, small entering (large leaving)
+    for (const Real q : f) {
+      out += max2(q, Real(0));
+      in += max2(-q, Real(0));
+    }
+    // A small cut cell may start overdrawn (the update's own overshoot): it then gives nothing.
+    const Real small = max2(kap * U(kSmall, k, j, i), Real(0));
+    const Real large = max2(kap * (U(kPhi, k, j, i) - U(kSmall, k, j, i)), Real(0));
+    keep_s(k, j, i) = out > small ? small / out : Real(1);
+    keep_l(k, j, i) = in > large ? large / in : Real(1);
+  });
+  // Interior cell (j, i) or the interior cell a periodic ghost stands for; a wall's ghost has no flux.
+  const auto share = KOKKOS_LAMBDA(const Array3& keep, const int d, const int s, const int k, const int j, const int i) {
+    int jn, in;
+    if (!pf.neighbour(d, s, j, i, jn, in)) return Real(1);
+    return keep(k, jn, in);
+  };
+  const auto limited = KOKKOS_LAMBDA(const Array4& G, const int d, const int k, const int j, const int i) {
+    // Face (j, i) of direction d: the cell on its low side through the neighbour of (j, i) (wrapped
+    // where periodic), the one on its high side (j, i) itself or, past the interior, wrapped.
+    const bool past = d == 0 ? i == pf.iu : j == pf.ju;
+    const int jh = past ? (d == 1 ? j - 1 : j) : j, ih = past ? (d == 0 ? i - 1 : i) : i;
+    const Real ks_lo = past ? keep_s(k, jh, ih) : share(keep_s, d, -1, k, j, i);
+    const Real kl_lo = past ? keep_l(k, jh, ih) : share(keep_l, d, -1, k, j, i);
+    const Real ks_hi = past ? share(keep_s, d, 1, k, jh, ih) : keep_s(k, j, i);
+    const Real kl_hi = past ? share(keep_l, d, 1, k, jh, ih) : keep_l(k, j, i);
+    const Real F = G(2, k, j, i);
+    return F * (F > 0 ? min2(ks_lo, kl_hi) : min2(ks_hi, kl_lo));
+  };
   par_for("allspeed_segregation_update", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
     const Real kap = pf.volume(k, j, i);
     if (!(kap > 0)) return;  // covered
-    U(kSmall, k, j, i) -=
-        (cx * (Gx(2, k, j, i + 1) - Gx(2, k, j, i)) + cy * (Gy(2, k, j + 1, i) - Gy(2, k, j, i))) / kap;
+    U(kSmall, k, j, i) -= (cx * (limited(Gx, 0, k, j, i + 1) - limited(Gx, 0, k, j, i)) +
+                           cy * (limited(Gy, 1, k, j + 1, i) - limited(Gy, 1, k, j, i))) / kap;
   });
 }
 

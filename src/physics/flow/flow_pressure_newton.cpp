@@ -108,6 +108,17 @@ typename FlowAllSpeedStep<kSeg>::NewtonResidual FlowAllSpeedStep<kSeg>::newton_r
       local(k, j, i) = 2;
       return;
     }
+    if (wsum == 0 && !(avail < Pm)) {
+      // No face of the cell is in the solve (a small cut cell whose faces are all explicit), so its
+      // pressure moves no mass this step; overfilled by the explicit fluxes (the state
+      // redistribution after the update spreads that), no pressure solves its row. Newton drove p
+      // to 1e160 and its slope to 0, a singular row (a drum at 10 rev/s). Its pressure stays.
+      r(k, j, i) = 0;
+      a(k, j, i) = 0;
+      dp(k, j, i) = 0;
+      local(k, j, i) = 1;
+      return;
+    }
     const Real Phi = Phi_from_pressure(p, T, Pm, mat.Phi0, mat.T0, avail);
     const Real res = avail - Phi;
     const Real dPdp = dPhi_dpressure(p, T, Pm, mat.Phi0, mat.T0);

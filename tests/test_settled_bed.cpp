@@ -164,6 +164,23 @@ TEST(FlowSettledBed, ComesToRestEverywhereAtTheModelDefaults) {
   EXPECT_GT(r.skin_Phi, 0) << "the test needs a partly filled surface row";
 }
 
+// The same with the floor near the model's limit (flow.T_floor 1e-20: the creep of the next test is
+// 1e4 times slower), on wide beds: every cell of 16x16 and 64x8 is below 1e-10 m/s by t = 3 s
+// (measured 5.9e-12 and 5.5e-18; 4x16 the same by 2 s), the column masses equal. The solves run to
+// 1e-12, as in the x-uniform test: at the default 1e-9 the solvers' own error spreads the column
+// masses by 2.7e-10 (16x16) and 4.3e-11 (64x8); at 1e-12 by 3.8e-13 and 2.4e-13. The default floor
+// stays 1e-12 (README): at 1e-20 the explicit step's viscous solve on the frictionless drum wall
+// (Tumbler.CoulombWallSlidesWithoutFrictionAndSticksWithIt) no longer converges.
+TEST(FlowSettledBed, ComesToRestEverywhereAtTheModelDefaultsWithTheFloorAt1e20) {
+  const int grids[][2] = {{16, 16}, {64, 8}};
+  for (const auto& n : grids) {
+    const std::string what = std::to_string(n[0]) + "x" + std::to_string(n[1]);
+    const Settled r = settle({"flow.T_floor=1e-20", "flow.solver_rtol=1e-12"}, n[0], n[1], 0.1, 3.0);
+    expect_rest(r, what.c_str());
+    EXPECT_GT(r.skin_Phi, 0) << what << ": the test needs a partly filled surface row";
+  }
+}
+
 // Why finer beds at the defaults creep for longer, and that it is the regularisation's: a cell
 // cooled to T = 0 is rigid in the model (eta = eta0 p_y / sqrt(T) diverges), the floor
 // flow.T_floor caps it at eta0 p_y / sqrt(T_floor) (MODEL.md), and the capped bed creeps like a
@@ -172,9 +189,7 @@ TEST(FlowSettledBed, ComesToRestEverywhereAtTheModelDefaults) {
 // at a given time is proportional to sqrt(T_floor): 5.12e-8 at 1e-16, 5.11e-10 at 1e-20, its decay
 // the same (e-folding 1.6 s, the scheme's relaxation of the imbalance, which halving the cfl
 // slows to 2.6 s). In the model's limit T_floor -> 0 the bed rests; at 1e-20 it is below 1e-10 m/s
-// everywhere by t = 6 s (4.5e-11 expected from the decay). The default floor stays 1e-12: at 1e-20
-// the 24x24 drum's viscous solve takes more CG iterations (37 against 31 per step at t = 3-8 s, 160
-// against 81 in the first second), and its figures and the calibrated case were measured at 1e-12.
+// everywhere by t = 6 s (4.5e-11 expected from the decay).
 TEST(FlowSettledBed, DefaultsCreepIsTheViscosityCapsAndStopsWithIt) {
   const auto speed_at = [](const char* floor, std::initializer_list<double> times) {
     auto s = build("lithostatic", {std::string("flow.T_floor=") + floor, "grid.nx=4", "grid.ny=32",

@@ -14,7 +14,8 @@ if [ "${1:-}" = "--" ]; then
   shift
   cmd=("$@")
 else
-  cmd=("$here/build/granflow" run "$here/cases/tumbler.toml" --set output.enabled=false --set time.max_steps=300)
+  cmd=("$here/build/granflow" run "$here/cases/tumbler.toml" --set output.enabled=false --set time.max_steps=300
+       --set flow.pressure=explicit --set grid.nx=24 --set grid.ny=24)
 fi
 # name | environment
 settings=(

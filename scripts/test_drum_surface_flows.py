@@ -1,15 +1,17 @@
 #!/usr/bin/python3
 """Solver check: the default drum's surface flows. The paper's tumbler turns in the rolling regime
 (Froude number Omega^2 R / g = 2.5e-4): a continuous flowing layer runs down the surface, much faster
-than the wall (Omega R = 15.7 mm/s). Runs granflow's tumbler on its default grid (24x24, explicit
-pressure) to t = 5 s and asserts that scripts/drum_flow.py's surface speed u_s at t = 3, 4 and 5 s
-(after the 2 s spin-up) is above 2 Omega R. Measured: 65, 64, 53 mm/s. A treatment of resting cells
-that held the turning surface still (issue 17's rest treatments before they were gated to rest)
-gave 8.0, 7.8, 7.7 mm/s: the surface turned with the drum until it avalanched at 38 deg, and every
-other test passed.
+than the wall (Omega R = 15.7 mm/s). Runs granflow's tumbler to t = 5 s with both pressure steps, the
+case file's (48x48, implicit pressure) and the explicit one on 24x24, and asserts that
+scripts/drum_flow.py's surface speed u_s at t = 3, 4 and 5 s (after the 2 s spin-up) is above
+2 Omega R in each. Measured (2 threads): implicit 48x48 95.4, 72.0, 87.5 mm/s; explicit 24x24 65.3,
+63.8, 52.9 mm/s (303 s for both). A treatment of resting cells that held the turning surface still
+(issue 17's rest treatments before they were gated to rest) gave 8.0, 7.8, 7.7 mm/s on 24x24: the
+surface turned with the drum until it avalanched at 38 deg, and every other test passed.
 Usage: /usr/bin/python3 scripts/test_drum_surface_flows.py GRANFLOW [OUT_DIR]
 """
 import math
+import os
 import sys
 
 from drum_run import tumbler_time_series
@@ -18,14 +20,20 @@ OMEGA_R = 2 * math.pi * 0.05 * 0.05  # cases/tumbler.toml: 0.05 rev/s, radius 0.
 
 
 def main(argv):
-    rows = tumbler_time_series(argv[0], ("time.t_end=5",), 3.0, 5.0, argv[1] if len(argv) > 1 else None)
-    if rows is None:
-        return 1
-    speeds = [float(row["u_s"]) for row in rows]
-    print("surface speed u_s at t = " + ", ".join(f"{row['time']} s: {1e3 * u:.1f} mm/s" for row, u in zip(rows, speeds)))
-    ok = len(speeds) == 3 and all(u > 2 * OMEGA_R for u in speeds)
-    print(("ok   " if ok else "FAIL ") + f"every u_s above 2 Omega R = {2e3 * OMEGA_R:.1f} mm/s")
-    return 0 if ok else 1
+    failed = 0
+    for name, sets in (("case file (implicit, 48x48)", ()),
+                       ("explicit, 24x24", ("flow.pressure=explicit", "grid.nx=24", "grid.ny=24"))):
+        out = os.path.join(argv[1], name.split()[0].strip("(,")) if len(argv) > 1 else None
+        rows = tumbler_time_series(argv[0], sets + ("time.t_end=5",), 3.0, 5.0, out)
+        if rows is None:
+            return 1
+        speeds = [float(row["u_s"]) for row in rows]
+        print(name + ": surface speed u_s at t = " +
+              ", ".join(f"{row['time']} s: {1e3 * u:.1f} mm/s" for row, u in zip(rows, speeds)))
+        ok = len(speeds) == 3 and all(u > 2 * OMEGA_R for u in speeds)
+        print(("ok   " if ok else "FAIL ") + f"every u_s above 2 Omega R = {2e3 * OMEGA_R:.1f} mm/s")
+        failed += not ok
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

@@ -48,7 +48,7 @@ if(GRANFLOW_PYTHON3)
   add_test(NAME DrumFlow.DefaultDrumsLayerCarriesWhatTheBedBringsUp
            COMMAND ${GRANFLOW_PYTHON3} ${CMAKE_SOURCE_DIR}/scripts/test_drum_mass_balance.py $<TARGET_FILE:granflow>)
   set_tests_properties(DrumFlow.DefaultDrumsLayerCarriesWhatTheBedBringsUp PROPERTIES TIMEOUT 900)
-  # The default drum's surface flows (a continuous layer faster than the wall): 24x24 to t = 5 s.
+  # The default drum's surface flows (a continuous layer faster than the wall), both pressure steps, to t = 5 s.
   add_test(NAME DrumFlow.DefaultDrumsSurfaceFlowsFasterThanTheWall
            COMMAND ${GRANFLOW_PYTHON3} ${CMAKE_SOURCE_DIR}/scripts/test_drum_surface_flows.py $<TARGET_FILE:granflow>)
   set_tests_properties(DrumFlow.DefaultDrumsSurfaceFlowsFasterThanTheWall PROPERTIES TIMEOUT 900)

@@ -224,7 +224,7 @@ TEST(FlowViscous, SymmetricFormChargesAColumnAlternatingVelocityItsShear) {
 
 TEST(FlowViscous, DrumOperatorIsSymmetricPositiveAndItsGhostFreePathMatches) {
   for (const char* wall : {"tumbler.wall_friction=noslip", "tumbler.wall_friction=coulomb"}) {
-    auto s = build("tumbler", {wall, "grid.nx=24", "grid.ny=24"});
+    auto s = build("tumbler", {wall, "grid.nx=24", "grid.ny=24", "flow.pressure=explicit"});
     auto& f = dynamic_cast<gf::FlowScene<true>&>(*s);
     for (int n = 0; n < 5; ++n) s->advance(s->stable_dt());  // the wall has set the bed moving
     gf::FlowViscousSolver v(f.setup(), f.geometry());
@@ -252,7 +252,7 @@ TEST(FlowViscous, DrumOperatorIsSymmetricPositiveAndItsGhostFreePathMatches) {
 TEST(FlowViscous, StackedPreconditionerIsTheTwoBlockVcycles) {
   // One V-cycle over both blocks side by side must be the two block V-cycles, to the last bit: no
   // coupling crosses the seam, so every sum only gains exact zeros (the dense coarsest factor too).
-  auto s = build("tumbler", {"grid.nx=24", "grid.ny=24"});
+  auto s = build("tumbler", {"grid.nx=24", "grid.ny=24", "flow.pressure=explicit"});
   auto& f = dynamic_cast<gf::FlowScene<true>&>(*s);
   for (int n = 0; n < 5; ++n) s->advance(s->stable_dt());
   gf::FlowViscousSolver v(f.setup(), f.geometry());

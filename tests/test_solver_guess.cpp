@@ -69,7 +69,11 @@ TEST(RateExtrapolation, ForgottenHistoryIsNotReadEvenWhenItHeldNaN) {
 
 namespace {
 
-std::unique_ptr<gf::Scene> build_tumbler(const std::vector<std::string>& sets) { return gf::test::build("tumbler", sets); }
+// The explicit pressure step (these tests measure its solves; cases/tumbler.toml takes the implicit one).
+std::unique_ptr<gf::Scene> build_tumbler(std::vector<std::string> sets) {
+  sets.push_back("flow.pressure=explicit");
+  return gf::test::build("tumbler", sets);
+}
 
 std::vector<double> host_state(const gf::Scene& s) {
   auto h = Kokkos::create_mirror_view_and_copy(gf::HostSpace(), s.state().U);

@@ -102,37 +102,32 @@ long long run_with_retries(gf::Scene& s, double t_end) {
   return r.rejected_steps;
 }
 
+// The n x n drum to t_end with the given pressure step: bounds every step, mass and small mass to
+// 1e-12, and below the flowing layer the bed turning with the drum (speed / (|omega| r) close to 1).
+void expect_dragged_drum(const char* pressure, int n, double t_end) {
+  SCOPED_TRACE(pressure);
+  const std::string cells = std::to_string(n);
+  auto sp = build_tumbler({pressure, "grid.nx=" + cells, "grid.ny=" + cells});
+  auto& s = dynamic_cast<Tumbler&>(*sp);
+  run_bounded_and_conservative(s, t_end);
+  if (::testing::Test::HasFatalFailure()) return;
+  const double median = deep_bed_speed_ratio(s);
+  std::printf("tumbler %dx%d, %s, t = %g s (%lld steps): bed speed / drum speed %.3f\n", n, n, pressure, t_end,
+              static_cast<long long>(s.state().step), median);
+  EXPECT_NEAR(median, 1.0, 0.1);
+}
+
 }  // namespace
 
 TEST(Tumbler, CoarseDrumConservesMassKeepsBoundsAndTheWallDragsTheBed) {
-  for (const char* pressure : kSchemes) {
-    SCOPED_TRACE(pressure);
-    auto sp = build_tumbler({pressure, "grid.nx=24", "grid.ny=24"});
-    auto& s = dynamic_cast<Tumbler&>(*sp);
-    run_bounded_and_conservative(s, 0.3);
-    if (HasFatalFailure()) return;
-    // Below the flowing layer the bed turns with the drum: speed / (|omega| r) close to 1.
-    const double median = deep_bed_speed_ratio(s);
-    std::printf("tumbler 24x24, %s, t = 0.3 s: bed speed / drum speed %.3f\n", pressure, median);
-    EXPECT_NEAR(median, 1.0, 0.1);
-  }
+  for (const char* pressure : kSchemes) expect_dragged_drum(pressure, 24, 0.3);
 }
 
 // The "few seconds": the coarsest tumbler for 2 s (a tenth of a turn, the surface past the
 // repose angle and flowing), bounds every step, mass and small mass to 1e-12, and the bed below the
 // flowing layer still turning with the drum.
 TEST(Tumbler, CoarsestDrumForTwoSecondsStaysBoundedConservativeAndDragged) {
-  for (const char* pressure : kSchemes) {
-    SCOPED_TRACE(pressure);
-    auto sp = build_tumbler({pressure, "grid.nx=16", "grid.ny=16"});
-    auto& s = dynamic_cast<Tumbler&>(*sp);
-    run_bounded_and_conservative(s, 2.0);
-    if (HasFatalFailure()) return;
-    const double median = deep_bed_speed_ratio(s);
-    std::printf("tumbler 16x16, %s, t = 2 s (%lld steps): bed speed / drum speed %.3f\n", pressure,
-                static_cast<long long>(s.state().step), median);
-    EXPECT_NEAR(median, 1.0, 0.1);
-  }
+  for (const char* pressure : kSchemes) expect_dragged_drum(pressure, 16, 2.0);
 }
 
 // Coulomb wall: without friction (mu = 0) the drum slides past the bed, which stays at rest; with

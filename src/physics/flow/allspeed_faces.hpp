@@ -104,6 +104,14 @@ KOKKOS_INLINE_FUNCTION CellPrim face_prim(const Array4& W, int d, int k, int j, 
   return {W(wPhi, k, j, i), W(wUx + d, k, j, i), W(wUx + 1 - d, k, j, i), W(wT, k, j, i), W(wC, k, j, i), p};
 }
 
+// Ghost parity of two scalar fields (the pressure and its T; the segregation shares): no sign flips.
+inline MirrorParity scalar_parity() {
+  MirrorParity m;
+  m.nvar = 2;
+  for (auto& d : m.sign) d[0] = d[1] = 1;
+  return m;
+}
+
 // Faces of direction d: the low faces of the interior cells plus the last high face.
 inline Box face_box(const Grid& g, int d) {
   Box b = g.interior();

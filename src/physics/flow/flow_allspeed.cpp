@@ -33,8 +33,7 @@ FlowAllSpeedStep<kSeg>::FlowAllSpeedStep(const FlowSetup& setup, const EBGeometr
   if (kSeg) {
     Qx_ = Array3("allspeed_qx", nk, nj, ni);
     Qy_ = Array3("allspeed_qy", nk, nj, ni);
-    keep_small_ = Array3("allspeed_keep_small", nk, nj, ni);
-    keep_large_ = Array3("allspeed_keep_large", nk, nj, ni);
+    keep_ = Array4("allspeed_segregation_keep", 2, nk, nj, ni);
   }
   Mx_ = Array3("allspeed_mx", nk, nj, ni);
   My_ = Array3("allspeed_my", nk, nj, ni);
@@ -368,11 +367,11 @@ void FlowAllSpeedStep<kSeg>::segregation_substep(const Array4& U, const Real dt_
   // c = 0 nearby). Each cell keeps the share of its small outflow its phi covers and of its large
   // outflow (the small inflow) its Phi - phi covers; a face takes the smaller share of its two
   // donors. Conservative (face fluxes scaled), and 1 wherever the CFL holds.
-  const Array3 keep_s = keep_small_, keep_l = keep_large_;
+  const Array4 keep = keep_;
   par_for("allspeed_segregation_shares", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
     const Real kap = pf.volume(k, j, i);
     if (!(kap > 0)) {
-      keep_s(k, j, i) = keep_l(k, j, i) = 1;
+      keep(0, k, j, i) = keep(1, k, j, i) = 1;
       return;
     }
     const Real f[4] = {-cx * Gx(2, k, j, i), cx * Gx(2, k, j, i + 1), -cy * Gy(2, k, j, i), cy * Gy(2, k, j + 1, i)};
@@ -384,32 +383,27 @@ void FlowAllSpeedStep<kSeg>::segregation_substep(const Array4& U, const Real dt_
     // A small cut cell may start overdrawn (the update's own overshoot): it then gives nothing.
     const Real small = max2(kap * U(kSmall, k, j, i), Real(0));
     const Real large = max2(kap * (U(kPhi, k, j, i) - U(kSmall, k, j, i)), Real(0));
-    keep_s(k, j, i) = out > small ? small / out : Real(1);
-    keep_l(k, j, i) = in > large ? large / in : Real(1);
+    keep(0, k, j, i) = out > small ? small / out : Real(1);
+    keep(1, k, j, i) = in > large ? large / in : Real(1);
   });
-  // Interior cell (j, i) or the interior cell a periodic ghost stands for; a wall's ghost has no flux.
-  const auto share = KOKKOS_LAMBDA(const Array3& keep, const int d, const int s, const int k, const int j, const int i) {
-    int jn, in;
-    if (!pf.neighbour(d, s, j, i, jn, in)) return Real(1);
-    return keep(k, jn, in);
-  };
-  const auto limited = KOKKOS_LAMBDA(const Array4& G, const int d, const int k, const int j, const int i) {
-    // Face (j, i) of direction d: the cell on its low side through the neighbour of (j, i) (wrapped
-    // where periodic), the one on its high side (j, i) itself or, past the interior, wrapped.
-    const bool past = d == 0 ? i == pf.iu : j == pf.ju;
-    const int jh = past ? (d == 1 ? j - 1 : j) : j, ih = past ? (d == 0 ? i - 1 : i) : i;
-    const Real ks_lo = past ? keep_s(k, jh, ih) : share(keep_s, d, -1, k, j, i);
-    const Real kl_lo = past ? keep_l(k, jh, ih) : share(keep_l, d, -1, k, j, i);
-    const Real ks_hi = past ? share(keep_s, d, 1, k, jh, ih) : keep_s(k, j, i);
-    const Real kl_hi = past ? share(keep_l, d, 1, k, jh, ih) : keep_l(k, j, i);
+  fill_ghosts(g, setup_.bc, allspeed::scalar_parity(), keep);  // periodic images; a wall face has no flux
+  // Each face once: the small flux F > 0 leaves its low cell (the large one its high cell).
+  const auto limit = KOKKOS_LAMBDA(const Array4& G, const int d, const int k, const int j, const int i) {
+    const int jl = d == 1 ? j - 1 : j, il = d == 0 ? i - 1 : i;
     const Real F = G(2, k, j, i);
-    return F * (F > 0 ? min2(ks_lo, kl_hi) : min2(ks_hi, kl_lo));
+    G(2, k, j, i) = F * (F > 0 ? min2(keep(0, k, jl, il), keep(1, k, j, i)) : min2(keep(0, k, j, i), keep(1, k, jl, il)));
   };
+  par_for("allspeed_segregation_limit_x", face_box(g, 0), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    limit(Gx, 0, k, j, i);
+  });
+  par_for("allspeed_segregation_limit_y", face_box(g, 1), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+    limit(Gy, 1, k, j, i);
+  });
   par_for("allspeed_segregation_update", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i) {
     const Real kap = pf.volume(k, j, i);
     if (!(kap > 0)) return;  // covered
-    U(kSmall, k, j, i) -= (cx * (limited(Gx, 0, k, j, i + 1) - limited(Gx, 0, k, j, i)) +
-                           cy * (limited(Gy, 1, k, j + 1, i) - limited(Gy, 1, k, j, i))) / kap;
+    U(kSmall, k, j, i) -=
+        (cx * (Gx(2, k, j, i + 1) - Gx(2, k, j, i)) + cy * (Gy(2, k, j + 1, i) - Gy(2, k, j, i))) / kap;
   });
 }
 

@@ -119,7 +119,7 @@ class FlowAllSpeedStep {
   Array3 Bx_, By_;          // explicit faces: the right cell's push
   Array3 Mx_, My_;          // 1: face of the pressure solve; 0: explicit (momentum only)
   Array3 Qx_, Qy_;          // segregation speeds q_n of the faces (segregation_speeds)
-  Array3 keep_small_, keep_large_;  // segregation substep: share of its outflow a cell's content allows
+  Array4 keep_;             // segregation substep: shares of small (0), large (1) outflow a cell can give
   Array3 Ex_, Ey_;          // explicit mass flux parts
   Array4 Gx_, Gy_;          // face fluxes of Phi, Phi T, phi, Phi u_x, Phi u_y
   Array3 b_, r_, a_, dp_;   // Newton: rhs b, residual, dPhi/dp, correction

@@ -26,14 +26,6 @@ namespace {
 constexpr Real kStiffRow = 1e12;
 constexpr Real kRoundOff = 2.220446049250313e-16;  // double's epsilon
 
-MirrorParity scalar_parity() {
-  MirrorParity m;
-  m.nvar = 2;
-  for (auto& d : m.sign) d[0] = d[1] = 1;
-  return m;
-}
-
-
 }  // namespace
 
 template <bool kSeg>
@@ -58,7 +50,7 @@ void FlowAllSpeedStep<kSeg>::prepare_pressure(const Array4& W) const {
 
 template <bool kSeg>
 void FlowAllSpeedStep<kSeg>::fill_pressure_ghosts() const {
-  fill_ghosts(setup_.grid, setup_.bc, scalar_parity(), P_);
+  fill_ghosts(setup_.grid, setup_.bc, allspeed::scalar_parity(), P_);
 }
 
 // r = b - Phi_eos(p) - T p over the interior; a = dPhi/dp; local rows and their own corrections.

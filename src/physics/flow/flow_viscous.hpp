@@ -22,6 +22,7 @@
 #include "mesh/embedded_boundary.hpp"
 #include "physics/flow/flow_scene.hpp"
 #include "solvers/cell_operator.hpp"
+#include "solvers/balancing.hpp"
 #include "solvers/multigrid.hpp"
 #include "solvers/pcg.hpp"
 #include "solvers/rate_extrapolation.hpp"
@@ -67,7 +68,13 @@ class FlowViscousSolver {
   // a private or protected member function (docs/portability.md). Not for callers.
   void fill_bc(const Array4& V, int c0, bool homogeneous) const;
   void fold_ghosts(const Array4& F) const;
+  void set_preconditioner_coefficients();  // prec_op_ (and stacked_op_) from eta_, mass_ and the walls
   void stack_preconditioner_blocks() const;  // prec_op_[0], [1] side by side into stacked_op_
+  // The drum's rigid rotation as a balanced coarse mode of the momentum solve's preconditioner, where
+  // a Coulomb wall lets it slip: set for the current coefficients (a = A z), or left off.
+  bool rotation_mode_used() const { return rot_z_.extent(0) > 0; }
+  void set_rotation_mode();
+  void fill_rotation_mode() const;  // rot_z_: unit rotation about the axis, 0 in covered cells
 
  private:
   FlowSetup setup_;
@@ -92,6 +99,11 @@ class FlowViscousSolver {
   Array3 stacked_r_, stacked_z_;
   PcgWorkspace ws_vel_, ws_T_;
   Array4 zero_, affine0_;  // wall values of the momentum operator (A applied to 0)
+  // Coulomb drum, symmetric stress: rigid rotation about the axis costs no viscous work and, with a
+  // frictionless wall, is held only by the mass term (no V-cycle sees it; at T_floor 1e-20 the
+  // 24x24 drum's CG did not converge in 1000 iterations). Empty otherwise.
+  Array4 rot_z_, rot_az_;
+  BalancedMode rot_mode_;
   RateExtrapolation vel_rates_, T_rates_;  // empty without setup.extrapolate_guess
 };
 

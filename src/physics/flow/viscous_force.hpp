@@ -16,6 +16,39 @@ KOKKOS_INLINE_FUNCTION Real boundary_weight(int f, int n, bool periodic) {
   return (f == 0 || f == n) ? Real(0.5) : Real(1);
 }
 
+// The viscosity of node (ia, jb) (the lower-left corner of cell (ia, jb)) in the symmetric form's node
+// terms: the mean of its four cells, 0 where a node touching a covered cell drops out of E.
+KOKKOS_INLINE_FUNCTION Real node_viscosity(const Array3& eta, const Array3& kappa, bool eb, int k, int jb, int ia) {
+  if (eb && (kappa(k, jb, ia) <= 0 || kappa(k, jb, ia - 1) <= 0 || kappa(k, jb - 1, ia) <= 0 ||
+             kappa(k, jb - 1, ia - 1) <= 0))
+    return 0;
+  return Real(0.25) * (eta(k, jb, ia) + eta(k, jb, ia - 1) + eta(k, jb - 1, ia) + eta(k, jb - 1, ia - 1));
+}
+
+// Face couplings of the preconditioner's scalar blocks. Symmetric form: the tangential coupling (u_x
+// across y faces, u_y across x faces) is the node terms', whose viscosity is the mean of four cells;
+// a face average misses a dense column's pull on the dilute face beside it (the V-cycle then saw the
+// operator up to 7e3 times stiffer than itself at T_floor 1e-20 on the 24x24 drum). Normal
+// coupling: the face terms' (factor 2 in the symmetric form), through the face's open aperture.
+struct PreconditionerFaces {
+  Array3 eta, kappa, ax, ay;
+  Grid g;
+  bool drum = false, node_x = false, node_y = false;
+  Real fxn = 1, fyn = 1;
+  KOKKOS_INLINE_FUNCTION Real x(int k, int j, int i) const {  // x face i (cells i-1, i)
+    if (node_x)
+      return Real(0.5) * (node_viscosity(eta, kappa, drum, k, j, i) + node_viscosity(eta, kappa, drum, k, j + 1, i)) *
+             g.dy / g.dx;
+    return fxn * Real(0.5) * (eta(k, j, i - 1) + eta(k, j, i)) * g.dy / g.dx * (drum ? ax(k, j, i) : Real(1));
+  }
+  KOKKOS_INLINE_FUNCTION Real y(int k, int j, int i) const {  // y face j (cells j-1, j)
+    if (node_y)
+      return Real(0.5) * (node_viscosity(eta, kappa, drum, k, j, i) + node_viscosity(eta, kappa, drum, k, j, i + 1)) *
+             g.dx / g.dy;
+    return fyn * Real(0.5) * (eta(k, j - 1, i) + eta(k, j, i)) * g.dx / g.dy * (drum ? ay(k, j, i) : Real(1));
+  }
+};
+
 // Gradient of the discrete viscous energy (see flow_viscous.hpp) at one cell, velocity in V(0..1).
 struct ViscousForce {
   Array4 V;

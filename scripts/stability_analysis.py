@@ -30,7 +30,7 @@ import numpy as np
 
 
 class Model:
-    def __init__(self, Phi0=0.56, T0=0.1, eta0=8e-4, eps0=371.0, lambda0=2e-3, Pm=0.632, T_floor=1e-12):
+    def __init__(self, Phi0=0.56, T0=0.1, eta0=8e-4, eps0=371.0, lambda0=2e-3, Pm=0.632, T_floor=1e-20):
         self.Phi0, self.T0, self.eta0, self.eps0, self.lambda0, self.Pm, self.T_floor = Phi0, T0, eta0, eps0, lambda0, Pm, T_floor
 
     def G(self, Phi):

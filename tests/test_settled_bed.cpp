@@ -153,29 +153,19 @@ TEST(FlowSettledBed, ImplicitStepComesToRestEverywhereAtTheIssueParameters) {
   }
 }
 
-// MODEL.md's defaults: the last of the settling is the creep of the capped yield viscosity (next
-// test), decaying exponentially, faster on coarse grids (e-folding about 1 s at 4x16, 1.6 s at 4x32).
-// By t = 10 s every cell of 4x16 is below 1e-10 m/s, the skin's horizontal velocity included: before
-// the symmetric stress's hourglass term the skin kept u_x = +-6.0e-10 m/s alternating column by
-// column, a mode the node-mean shear did not see, in a skin of no viscosity of its own (T 1e-21).
+// MODEL.md's defaults, the floor flow.T_floor = 1e-20 included: every cell of 4x16, 16x16 and 64x8
+// is below 1e-10 m/s by t = 3 s (measured 5.9e-12, 5.9e-12 and 5.5e-18), the skin's horizontal
+// velocity included (before the symmetric stress's hourglass term the skin kept u_x = +-6.0e-10 m/s
+// alternating column by column, a mode the node-mean shear did not see), the column masses equal.
+// At the former default floor 1e-12 only 4x16 rested, by t = 10 s: the capped yield viscosity's creep
+// (next test). The solves run to 1e-12, as in the x-uniform test: at the default 1e-9 the solvers'
+// own error spreads the column masses by 2.7e-10 (16x16) and 4.3e-11 (64x8); at 1e-12 by 3.8e-13 and
+// 2.4e-13.
 TEST(FlowSettledBed, ComesToRestEverywhereAtTheModelDefaults) {
-  const Settled r = settle({}, 4, 16, 0.1, 10.0);
-  expect_rest(r, "4x16");
-  EXPECT_GT(r.skin_Phi, 0) << "the test needs a partly filled surface row";
-}
-
-// The same with the floor near the model's limit (flow.T_floor 1e-20: the creep of the next test is
-// 1e4 times slower), on wide beds: every cell of 16x16 and 64x8 is below 1e-10 m/s by t = 3 s
-// (measured 5.9e-12 and 5.5e-18; 4x16 the same by 2 s), the column masses equal. The solves run to
-// 1e-12, as in the x-uniform test: at the default 1e-9 the solvers' own error spreads the column
-// masses by 2.7e-10 (16x16) and 4.3e-11 (64x8); at 1e-12 by 3.8e-13 and 2.4e-13. The default floor
-// stays 1e-12 (README): at 1e-20 the explicit step's viscous solve on the frictionless drum wall
-// (Tumbler.CoulombWallSlidesWithoutFrictionAndSticksWithIt) no longer converges.
-TEST(FlowSettledBed, ComesToRestEverywhereAtTheModelDefaultsWithTheFloorAt1e20) {
-  const int grids[][2] = {{16, 16}, {64, 8}};
+  const int grids[][2] = {{4, 16}, {16, 16}, {64, 8}};
   for (const auto& n : grids) {
     const std::string what = std::to_string(n[0]) + "x" + std::to_string(n[1]);
-    const Settled r = settle({"flow.T_floor=1e-20", "flow.solver_rtol=1e-12"}, n[0], n[1], 0.1, 3.0);
+    const Settled r = settle({"flow.solver_rtol=1e-12"}, n[0], n[1], 0.1, 3.0);
     expect_rest(r, what.c_str());
     EXPECT_GT(r.skin_Phi, 0) << what << ": the test needs a partly filled surface row";
   }
@@ -185,7 +175,7 @@ TEST(FlowSettledBed, ComesToRestEverywhereAtTheModelDefaultsWithTheFloorAt1e20) 
 // cooled to T = 0 is rigid in the model (eta = eta0 p_y / sqrt(T) diverges), the floor
 // flow.T_floor caps it at eta0 p_y / sqrt(T_floor) (MODEL.md), and the capped bed creeps like a
 // Kelvin-Voigt solid under the small imbalance left when it froze, at a speed inversely
-// proportional to the cap. On 4x32 (max |u| 4.8e-6 m/s at t = 2 s with the default 1e-12) the speed
+// proportional to the cap. On 4x32 (max |u| 4.8e-6 m/s at t = 2 s with the former default 1e-12) the speed
 // at a given time is proportional to sqrt(T_floor): 5.12e-8 at 1e-16, 5.11e-10 at 1e-20, its decay
 // the same (e-folding 1.6 s, the scheme's relaxation of the imbalance, which halving the cfl
 // slows to 2.6 s). In the model's limit T_floor -> 0 the bed rests; at 1e-20 it is below 1e-10 m/s

@@ -25,7 +25,7 @@ void declare_flow(config::Schema& s) {
            "follows the flow)");
   s.boolean("flow.viscous", true, "implicit viscous stress and heat conduction");
   s.boolean("flow.local_sources", true, "viscous heating and collisional dissipation of T");
-  s.real("flow.T_floor", 1e-12, "floor of T in the yield transport coefficients (caps eta ~ eta0 p_y / sqrt(T_floor)) [m^2/s^2]").positive();
+  s.real("flow.T_floor", 1e-20, "floor of T in the yield transport coefficients (caps eta ~ eta0 p_y / sqrt(T_floor)) [m^2/s^2]").positive();
   s.real("flow.Phi_vacuum", 1e-6,
          "below this Phi a cell is vacuum: u = T = 0, HLL replaces HLLC (lighter dust that moves heats itself)")
       .positive()

@@ -46,7 +46,7 @@ double largest_eigenvalue(const gf::Box& box, const ApplyOp& A, const ApplyPrec&
     lambda = gf::dot(box, ax, max) / gf::dot(box, x, ax);
     const double norm = std::sqrt(gf::dot(box, max, max));
     gf::set_zero(box, x);
-    gf::BalancedMode::add_multiple(box, 1 / norm, max, x);
+    gf::axpy(box, 1 / norm, max, x);
   }
   return lambda;
 }

@@ -29,15 +29,11 @@ class BalancedMode {
     }
     reserve_like(r);
     const Real alpha = dot(box, z_, r) / e_;            // Q r = alpha z
-    axpy_into(box, r, -alpha, az_, s_);                 // s = P r = r - alpha A z
+    add_scaled(box, r, -alpha, az_, s_);                // s = P r = r - alpha A z
     apply_prec(s_, out);                                // out = M P r
     const Real beta = dot(box, az_, out) / e_;          // Q A out = beta z
-    add_multiple(box, alpha - beta, z_, out);           // out = P^T M P r + Q r
+    axpy(box, alpha - beta, z_, out);                   // out = P^T M P r + Q r
   }
-
-  // Kernels, public for CUDA's device lambdas (no lambda in a private member). Not for callers.
-  static void axpy_into(const Box& box, const Array4& x, Real a, const Array4& y, const Array4& out);
-  static void add_multiple(const Box& box, Real a, const Array4& x, const Array4& y);  // y += a x
 
  private:
   void reserve_like(const Array4& r) const;

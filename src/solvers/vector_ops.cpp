@@ -46,6 +46,20 @@ void subtract(const Box& box, const Array4& b, const Array4& ax, const Array4& r
       });
 }
 
+void axpy(const Box& box, const Real a, const Array4& x, const Array4& y) {
+  Kokkos::parallel_for(
+      "gf::vector_axpy", over_components(box, x),
+      KOKKOS_LAMBDA(const int c, const int k, const int j, const int i) { y(c, k, j, i) += a * x(c, k, j, i); });
+}
+
+void add_scaled(const Box& box, const Array4& x, const Real a, const Array4& y, const Array4& out) {
+  Kokkos::parallel_for(
+      "gf::vector_add_scaled", over_components(box, x),
+      KOKKOS_LAMBDA(const int c, const int k, const int j, const int i) {
+        out(c, k, j, i) = x(c, k, j, i) + a * y(c, k, j, i);
+      });
+}
+
 void add_scaled_into(const Box& box, const Array4& z, const Real beta, const Array4& p) {
   Kokkos::parallel_for(
       "gf::vector_add_scaled_into", over_components(box, z),

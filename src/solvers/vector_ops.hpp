@@ -12,6 +12,10 @@ void copy(const Box& box, const Array4& src, const Array4& dst);
 void subtract(const Box& box, const Array4& b, const Array4& ax, const Array4& r);
 // p = z + beta p
 void add_scaled_into(const Box& box, const Array4& z, Real beta, const Array4& p);
+// y += a x
+void axpy(const Box& box, Real a, const Array4& x, const Array4& y);
+// out = x + a y
+void add_scaled(const Box& box, const Array4& x, Real a, const Array4& y, const Array4& out);
 // x += alpha p, r -= alpha q; returns r . r
 Real cg_step(const Box& box, Real alpha, const Array4& p, const Array4& q, const Array4& x, const Array4& r);
 

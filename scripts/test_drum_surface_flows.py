@@ -2,9 +2,9 @@
 """Solver check: the default drum's surface flows. The paper's tumbler turns in the rolling regime
 (Froude number Omega^2 R / g = 2.5e-4): a continuous flowing layer runs down the surface, much faster
 than the wall (Omega R = 15.7 mm/s). Runs granflow's tumbler to t = 5 s with both pressure steps, the
-case file's (48x48, implicit pressure) and the explicit one on 24x24, and asserts that
+case file's (64x64, implicit pressure) and the explicit one on 24x24, and asserts that
 scripts/drum_flow.py's surface speed u_s at t = 3, 4 and 5 s (after the 2 s spin-up) is above
-2 Omega R in each. Measured (2 threads): implicit 48x48 95.4, 72.0, 87.5 mm/s; explicit 24x24 65.3,
+2 Omega R in each. Measured (2 threads, when the case file was 48x48): implicit 48x48 95.4, 72.0, 87.5 mm/s; explicit 24x24 65.3,
 63.8, 52.9 mm/s (303 s for both). A treatment of resting cells that held the turning surface still
 (issue 17's rest treatments before they were gated to rest) gave 8.0, 7.8, 7.7 mm/s on 24x24: the
 surface turned with the drum until it avalanched at 38 deg, and every other test passed.
@@ -21,7 +21,7 @@ OMEGA_R = 2 * math.pi * 0.05 * 0.05  # cases/tumbler.toml: 0.05 rev/s, radius 0.
 
 def main(argv):
     failed = 0
-    for name, sets in (("case file (implicit, 48x48)", ()),
+    for name, sets in (("case file (implicit, 64x64)", ()),
                        ("explicit, 24x24", ("flow.pressure=explicit", "grid.nx=24", "grid.ny=24"))):
         out = os.path.join(argv[1], name.split()[0].strip("(,")) if len(argv) > 1 else None
         rows = tumbler_time_series(argv[0], sets + ("time.t_end=5",), 3.0, 5.0, out)

@@ -13,12 +13,9 @@ namespace gf {
 
 class BalancedMode {
  public:
-  // Empty: apply() is M alone.
-  bool active() const { return active_; }
-  // z: the mode (sized like the solution; zero where the operator has identity rows), az = A z.
+  // Until set, apply() is M alone. z: the mode (sized like the solution; zero where the operator has identity rows), az = A z.
   // Throws NumericalError when z.Az is not positive and finite.
   void set(const Box& box, const Array4& z, const Array4& az);
-  void clear() { active_ = false; }
 
   // out = B r, with apply_prec(in, out): out = M in. Uses one scratch vector sized like r.
   template <class ApplyPrec>

@@ -121,14 +121,13 @@ struct ViscousForce {
         const int ia = i + a, jb = j + b;
         const Real w = boundary_weight(ia - g.ng, g.nx, periodic[0]) * boundary_weight(jb - g.ng, g.ny, periodic[1]);
         if (!(w > 0)) continue;
-        if (eb && (kappa(k, jb, ia) <= 0 || kappa(k, jb, ia - 1) <= 0 || kappa(k, jb - 1, ia) <= 0 ||
-                   kappa(k, jb - 1, ia - 1) <= 0))
-          continue;  // a node touching the wall region: the wall term carries the friction there
+        // A node touching the wall region has viscosity 0: the wall term carries the friction there.
+        const Real en = node_viscosity(eta, kappa, eb, k, jb, ia);
+        if (!(en > 0)) continue;
         const Real dyux = (V(0, k, jb, ia) + V(0, k, jb, ia - 1) - V(0, k, jb - 1, ia) - V(0, k, jb - 1, ia - 1)) *
                           Real(0.5) * idy;
         const Real dxuy = (V(1, k, jb, ia) + V(1, k, jb - 1, ia) - V(1, k, jb, ia - 1) - V(1, k, jb - 1, ia - 1)) *
                           Real(0.5) * idx;
-        const Real en = Real(0.25) * (eta(k, jb, ia) + eta(k, jb, ia - 1) + eta(k, jb - 1, ia) + eta(k, jb - 1, ia - 1));
         const Real tau = w * vol * en * (dyux + dxuy);
         fx += tau * (b == 0 ? Real(1) : Real(-1)) * Real(0.5) * idy;
         fy += tau * (a == 0 ? Real(1) : Real(-1)) * Real(0.5) * idx;

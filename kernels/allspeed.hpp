@@ -111,6 +111,50 @@ KOKKOS_INLINE_FUNCTION void free_surface_pushes(const CellPrim& L, const CellPri
   B = w * explicit_face_push_right(R.Phi, qR, p_f, g_d, h) + (1 - w) * B;
 }
 
+// The skin merge's converse: how much of a dense cell B at rest under a resting skin (or vacuum) C
+// lies above what B would hold if it carried just its half weight and C's weight, Phi_B -
+// Phi_eos(carried) >= 0, weighted by the rest fades as the skin merge is. Mass crosses the step's
+// explicit free-surface faces by advection alone, so a top row packed beyond its support has no
+// other way to relax, and its push on the face is held by its (capped) yield viscosity: settling
+// from a uniform start the rising bed packed the implicit step's top row to Phi 0.589 (p 4.8 times
+// its half weight) and the bed crept at a steady 8e-10 m/s (proportional to sqrt(T_floor)) for ever.
+// The explicit scheme's HLL diffusion at the free surface relaxes the same row to its support.
+KOKKOS_INLINE_FUNCTION Real surface_shed_excess(const CellPrim& C, const CellPrim& B, Real g_d, Real h,
+                                                const Material& mat) {
+  const Real fades = dilute_fade(C.Phi, mat.Phi0) * dense_fade(B.Phi, mat.Phi0);
+  if (g_d == 0 || !(fades > 0)) return 0;
+  const Real g = kmath::fabs(g_d);
+  const Real carried = Real(0.5) * g * B.Phi * h + g * C.Phi * h;
+  if (!(B.p > carried)) return 0;
+  const Real excess = B.Phi - Phi_from_pressure(carried, B.T, phimax(B.c, mat.packing), mat.Phi0, mat.T0, B.Phi);
+  if (!(excess > 0)) return 0;
+  const Real u_ref = Real(0.1) * kmath::sqrt(g * h);
+  const Real resting = clamp(1 - kmath::fabs(C.un - B.un) / u_ref, Real(0), Real(1));
+  return stillness(C, B, g_d, h) * fades * resting * excess;
+}
+
+// The shed through a face from its left cell L to its right cell R along g_d (positive from L to R:
+// against g, from the dense cell up into the skin), on the skin merge's time scale, the free-fall
+// time of a cell (sqrt(|g_d| h) moves the excess in h / sqrt(|g_d| h)), at most max_speed (the caller's
+// cap: a part of the excess per step).
+KOKKOS_INLINE_FUNCTION Real face_surface_shed_flux(const CellPrim& L, const CellPrim& R, Real g_d, Real h,
+                                                   const Material& mat, Real max_speed) {
+  const Real speed = min2(kmath::sqrt(kmath::fabs(g_d) * h), max_speed);
+  return g_d < 0 ? surface_shed_excess(R, L, g_d, h, mat) * speed : -surface_shed_excess(L, R, g_d, h, mat) * speed;
+}
+
+// The part of a dilute cell C's MUSCL face value its high face (along g) carries, resting on the cell
+// B under it: a resting skin's content lies on its low face, so its high face sees only the top of
+// its atmosphere, nothing for a cold skin (the explicit scheme's reconstruction, kernels/
+// hydrostatic.hpp). With the shed filling the skin, the plain MUSCL value carried the skin's creep up
+// into the empty cell above: dust of Phi 1e-6 that fell back at 1e-2 m/s every few tenths of a
+// second (4x64).
+KOKKOS_INLINE_FUNCTION Real skin_top_factor(const CellPrim& C, const CellPrim& B, Real g_d, Real h, Real Phi0) {
+  if (!(C.Phi < Phi0)) return 1;
+  const SurfaceCellWeights w = surface_cell_weights(C, B, g_d, h, Phi0);
+  return w.top > 0 ? 1 - w.top * (1 - atmosphere_top_fraction(C, g_d, h)) : Real(1);
+}
+
 // Normal acceleration of the momentum at the face: gravity on the face's material Phi_g less the
 // pressure gradient. The pressure solve's faces take Phi_g = gravity_face_Phi (zero exactly in the
 // discrete rest state), the others the two cells' mean (as the explicit scheme: never less).

@@ -222,13 +222,16 @@ TEST(AllSpeedLithostatic, RestsAtAHundredTimesTheExplicitStep) {
 }
 
 // From a uniform bed out of balance the implicit step settles it within the bounds (the run loop
-// checks 0 <= Phi < Phimax and T >= 0 after every step), conserving mass.
+// checks 0 <= Phi < Phimax and T >= 0 after every step), conserving mass. Since the top row sheds
+// what it holds beyond its support (kernels/allspeed.hpp) the column under it rises for longer (bed
+// max |u_y| 2.2e-5 m/s at t = 4 s, where the packed row's held creep was 7.8e-6) and then comes to
+// rest (FlowSettledBed.ImplicitStepComesToRestEverywhereAtTheModelDefaults): checked at t = 8 s.
 TEST(AllSpeedLithostatic, UniformBedSettlesWithinTheBounds) {
   auto s = build("lithostatic", {"flow.pressure=implicit", "initial.state=uniform"});
   auto& f = flow(*s);
   const double m0 = s->diagnostics().total_mass;
   gf::RunControl ctl;
-  ctl.t_end = 4;
+  ctl.t_end = 8;
   ctl.write_output = false;
   ctl.progress = false;
   ctl.step_retries = 4;
@@ -240,7 +243,7 @@ TEST(AllSpeedLithostatic, UniformBedSettlesWithinTheBounds) {
   double bed_u = 0;
   for (size_t i = 0; i < Phi.size(); ++i)
     if (Phi[i] > 0.3) bed_u = std::fmax(bed_u, std::fabs(uy[i]));
-  std::printf("implicit settling 4x32 to t = 4 s: %lld steps, %lld rejected, bed max |u_y| %.2e m/s, L1 %.3e\n",
+  std::printf("implicit settling 4x32 to t = 8 s: %lld steps, %lld rejected, bed max |u_y| %.2e m/s, L1 %.3e\n",
               r.steps, r.rejected_steps, bed_u, s->error_vs_exact()->l1);
   EXPECT_NEAR(s->diagnostics().total_mass, m0, 1e-12 * m0);
   EXPECT_LT(bed_u, 1e-5);

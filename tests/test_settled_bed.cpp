@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "flow_test_util.hpp"
+#include "kernels/allspeed.hpp"
 #include "kernels/hydrostatic.hpp"
 #include "physics_fixtures.hpp"
 #include "verify/convergence.hpp"
@@ -171,6 +172,32 @@ TEST(FlowSettledBed, ComesToRestEverywhereAtTheModelDefaults) {
   }
 }
 
+// The same at the defaults under the implicit step. Its free-surface faces move mass by advection
+// alone (kernels/allspeed.hpp), and settling from the uniform start the rising bed packed the top row
+// beyond what it carries: on 4x32 Phi 0.589 at p 4.8 times its half weight, held by its capped yield
+// viscosity, the bed creeping at a stationary 8.2e-10 m/s (proportional to sqrt(T_floor)) and the
+// column 1.0e-2 off the exact one (L1). With the shed (a resting top row passes what it holds beyond
+// its support up into the skin) the top row rests at the explicit scheme's state (Phi 0.5718 against
+// 0.5716) and the bed comes to rest, more slowly on finer grids (max |u| e-folding 1.1 s on 4x16, 3.7 s
+// on 4x32; at t = 50 s 7.2e-11 m/s on 4x32, 1.8e-22 ... 3.7e-15 on the others). The settled column is the explicit scheme's:
+// L1 within 25% of its 2.11e-4 (4x16) and 8.82e-5 (4x32) (`granflow verify lithostatic` at t = 14 s).
+TEST(FlowSettledBed, ImplicitStepComesToRestEverywhereAtTheModelDefaults) {
+  struct Case {
+    int nx, ny;
+    double l1_explicit;  // the explicit scheme's settled L1 on the same grid (0: not measured)
+  };
+  const Case cases[] = {{4, 16, 2.1123e-4}, {16, 16, 0}, {64, 8, 0}, {4, 32, 8.8172e-5}};
+  for (const Case& c : cases) {
+    const std::string what = std::to_string(c.nx) + "x" + std::to_string(c.ny) + " implicit";
+    const Settled r = settle({"flow.pressure=implicit", "flow.solver_rtol=1e-12"}, c.nx, c.ny, 0.1, 55.0);
+    expect_rest(r, what.c_str());
+    EXPECT_GT(r.skin_Phi, 0) << what << ": the test needs a partly filled surface row";
+    if (c.l1_explicit > 0) {
+      EXPECT_LE(r.l1, 1.25 * c.l1_explicit) << what;
+    }
+  }
+}
+
 // Why finer beds at the defaults creep for longer, and that it is the regularisation's: a cell
 // cooled to T = 0 is rigid in the model (eta = eta0 p_y / sqrt(T) diverges), the floor
 // flow.T_floor caps it at eta0 p_y / sqrt(T_floor) (MODEL.md), and the capped bed creeps like a
@@ -288,4 +315,47 @@ TEST(FlowSettledBed, SkinFallsIntoTheRowUnderItOnlyWhereThatRowHasRoom) {
   // A skin at twice the vacuum threshold keeps what it has (a vacuum cell takes HLL's diffusion).
   EXPECT_EQ(flux_into(cell(2 * vac, 0, 0), row), 0);
   EXPECT_GT(flux_into(cell(3 * vac, 0, 0), row), 0);
+}
+
+// The shed of kernels/allspeed.hpp, point by point: a top row at rest under a skin passes up only what
+// it holds beyond its half weight and the skin's (removing it leaves the row's EOS pressure at exactly
+// that support), nothing at or below the support, nothing once moving or across Phi0, and the face
+// flux points against g on either orientation, capped by the caller's speed.
+TEST(FlowSettledBed, TopRowShedsOnlyWhatItHoldsBeyondItsSupport) {
+  const gf::Material mat = gf::test::tumbler_material();
+  const Real g = -9.81, h = 0.01, c = 0.5;
+  const Real Pm = gf::phimax(c, mat.packing);
+  const auto eos = [&](Real Phi, Real T) { return gf::pressure(Phi, T, gf::compress_G(Phi, Pm), mat); };
+  const auto cell = [&](Real Phi, Real T, Real un) { return gf::CellPrim{Phi, un, Real(0), T, c, eos(Phi, T)}; };
+  const gf::CellPrim skin = cell(0.02, 0, 0);
+  for (const Real T : {0.0, 1e-8}) {
+    const Real carried = 0.5 * 9.81 * 0.6 * h + 9.81 * skin.Phi * h;
+    const gf::CellPrim row = cell(0.6, T, 0);
+    ASSERT_GT(row.p, carried);
+    const Real excess = gf::surface_shed_excess(skin, row, g, h, mat);
+    EXPECT_GT(excess, 0);
+    EXPECT_NEAR(eos(row.Phi - excess, T), carried, 1e-12 * carried) << T;
+  }
+  // At or below the support: nothing (that is the skin merge's side).
+  const Real support = 0.5 * 9.81 * 0.57 * h + 9.81 * skin.Phi * h;
+  gf::CellPrim at_support = cell(0.57, 0, 0);
+  at_support.p = support;
+  EXPECT_EQ(gf::surface_shed_excess(skin, at_support, g, h, mat), 0);
+  at_support.p = 0.5 * support;
+  EXPECT_EQ(gf::surface_shed_excess(skin, at_support, g, h, mat), 0);
+  // Only at rest, and faded out across Phi0 on either side.
+  const gf::CellPrim row = cell(0.6, 0, 0);
+  const Real still = gf::surface_shed_excess(skin, row, g, h, mat);
+  const Real u_still = 0.01 * std::sqrt(9.81 * h);
+  EXPECT_LT(gf::surface_shed_excess(skin, cell(0.6, 0, 0.5 * u_still), g, h, mat), still);
+  EXPECT_EQ(gf::surface_shed_excess(skin, cell(0.6, 0, u_still), g, h, mat), 0);
+  EXPECT_EQ(gf::surface_shed_excess(cell(mat.Phi0, 0, 0), row, g, h, mat), 0);
+  EXPECT_GT(gf::surface_shed_excess(cell(0.0, 0, 0), row, g, h, mat), 0);  // vacuum above
+  EXPECT_EQ(gf::surface_shed_excess(skin, cell(mat.Phi0, 0, 0), g, h, mat), 0);
+  EXPECT_EQ(gf::surface_shed_excess(skin, row, 0, h, mat), 0);  // no gravity along the face
+  // The face flux: up, from the row into the skin, on the free-fall time of a cell, at most the cap.
+  const Real v = std::sqrt(9.81 * h);
+  EXPECT_DOUBLE_EQ(gf::face_surface_shed_flux(row, skin, g, h, mat, 1e30), still * v);    // row left, g < 0
+  EXPECT_DOUBLE_EQ(gf::face_surface_shed_flux(skin, row, -g, h, mat, 1e30), -still * v);  // row right, g > 0
+  EXPECT_DOUBLE_EQ(gf::face_surface_shed_flux(row, skin, g, h, mat, 0.1 * v), 0.1 * still * v);
 }

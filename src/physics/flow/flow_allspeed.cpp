@@ -213,19 +213,32 @@ void FlowAllSpeedStep<kSeg>::explicit_mass_flux(const Array4& W, const Real dt) 
     }
     const FaceStencil st = face_stencil(pf, d, k, j, i);
     const Real PL = W(wPhi, k, st.jl, st.il), PR = W(wPhi, k, j, i);
-    const FaceStates s = muscl_face(W(wPhi, k, st.jll, st.ill), PL, PR, W(wPhi, k, st.jr, st.ir), lim);
+    FaceStates s = muscl_face(W(wPhi, k, st.jll, st.ill), PL, PR, W(wPhi, k, st.jr, st.ir), lim);
     const Real u_f = Real(0.5) * (W(wUx + d, k, st.jl, st.il) + W(wUx + d, k, j, i));
     Real merge = 0;
     if (!(M(k, j, i) > 0) && gd != 0) {
+      // A resting skin's high face carries only its atmosphere's top (kernels/allspeed.hpp).
+      if (gd < 0) {
+        s.left *= skin_top_factor(face_prim(W, d, k, st.jl, st.il, W(wP, k, st.jl, st.il)),
+                                  face_prim(W, d, k, st.jll, st.ill, W(wP, k, st.jll, st.ill)), gd, h, mat.Phi0);
+      } else {
+        s.right *= skin_top_factor(face_prim(W, d, k, j, i, W(wP, k, j, i)),
+                                   face_prim(W, d, k, st.jr, st.ir, W(wP, k, st.jr, st.ir)), gd, h, mat.Phi0);
+      }
       // A resting skin falls into the dense cell under it where that cell has room (the explicit
       // scheme's skin merge, kernels/hydrostatic.hpp); at most half the skin per step (of a cut
       // cell's content, through the open part of the face).
       const int jl = st.jl, il = st.il;
-      merge = face_skin_merge_flux(face_prim(W, d, k, jl, il, W(wP, k, jl, il)), face_prim(W, d, k, j, i, W(wP, k, j, i)),
-                                   gd, h, mat, vac);
+      const CellPrim L = face_prim(W, d, k, jl, il, W(wP, k, jl, il)), R = face_prim(W, d, k, j, i, W(wP, k, j, i));
+      merge = face_skin_merge_flux(L, R, gd, h, mat, vac);
       const Real skin_volume = gd < 0 ? pf.volume(k, j, i) : pf.volume(k, jl, il);
-      const Real cap = Real(0.5) * (gd < 0 ? PR : PL) * skin_volume * h / (dt * pf.aperture(d, k, j, i));
+      const Real per_step = h / (dt * pf.aperture(d, k, j, i));
+      const Real cap = Real(0.5) * (gd < 0 ? PR : PL) * skin_volume * per_step;
       merge = clamp(merge, -cap, cap);
+      // And the converse: a resting top row packed beyond its support sheds the excess up into the
+      // skin (kernels/allspeed.hpp), at most half of it per step.
+      const Real row_volume = gd < 0 ? pf.volume(k, jl, il) : pf.volume(k, j, i);
+      merge += face_surface_shed_flux(L, R, gd, h, mat, Real(0.5) * row_volume * per_step);
     }
     E(k, j, i) = upwind_mass_flux(PL, PR, s.left, s.right, u_f, vac) + merge +
                  M(k, j, i) * dt * gravity_face_Phi(PL, PR, gd, vac) * gd;

@@ -217,19 +217,18 @@ void FlowAllSpeedStep<kSeg>::explicit_mass_flux(const Array4& W, const Real dt) 
     const Real u_f = Real(0.5) * (W(wUx + d, k, st.jl, st.il) + W(wUx + d, k, j, i));
     Real merge = 0;
     if (!(M(k, j, i) > 0) && gd != 0) {
-      // A resting skin's high face carries only its atmosphere's top (kernels/allspeed.hpp).
+      const int jl = st.jl, il = st.il;
+      const CellPrim L = face_prim(W, d, k, jl, il, W(wP, k, jl, il)), R = face_prim(W, d, k, j, i, W(wP, k, j, i));
+      // A resting skin's high face carries only its atmosphere's top (kernels/allspeed.hpp): the
+      // face's upper cell along -g, resting on the cell beyond it.
       if (gd < 0) {
-        s.left *= skin_top_factor(face_prim(W, d, k, st.jl, st.il, W(wP, k, st.jl, st.il)),
-                                  face_prim(W, d, k, st.jll, st.ill, W(wP, k, st.jll, st.ill)), gd, h, mat.Phi0);
+        s.left *= skin_top_factor(L, face_prim(W, d, k, st.jll, st.ill, W(wP, k, st.jll, st.ill)), gd, h, mat.Phi0);
       } else {
-        s.right *= skin_top_factor(face_prim(W, d, k, j, i, W(wP, k, j, i)),
-                                   face_prim(W, d, k, st.jr, st.ir, W(wP, k, st.jr, st.ir)), gd, h, mat.Phi0);
+        s.right *= skin_top_factor(R, face_prim(W, d, k, st.jr, st.ir, W(wP, k, st.jr, st.ir)), gd, h, mat.Phi0);
       }
       // A resting skin falls into the dense cell under it where that cell has room (the explicit
       // scheme's skin merge, kernels/hydrostatic.hpp); at most half the skin per step (of a cut
       // cell's content, through the open part of the face).
-      const int jl = st.jl, il = st.il;
-      const CellPrim L = face_prim(W, d, k, jl, il, W(wP, k, jl, il)), R = face_prim(W, d, k, j, i, W(wP, k, j, i));
       merge = face_skin_merge_flux(L, R, gd, h, mat, vac);
       const Real skin_volume = gd < 0 ? pf.volume(k, j, i) : pf.volume(k, jl, il);
       const Real per_step = h / (dt * pf.aperture(d, k, j, i));

@@ -124,13 +124,11 @@ KOKKOS_INLINE_FUNCTION Real surface_shed_excess(const CellPrim& C, const CellPri
   const Real fades = dilute_fade(C.Phi, mat.Phi0) * dense_fade(B.Phi, mat.Phi0);
   if (g_d == 0 || !(fades > 0)) return 0;
   const Real g = kmath::fabs(g_d);
-  const Real carried = Real(0.5) * g * B.Phi * h + g * C.Phi * h;
+  const Real carried = skin_support(C, B, g, h);
   if (!(B.p > carried)) return 0;
   const Real excess = B.Phi - Phi_from_pressure(carried, B.T, phimax(B.c, mat.packing), mat.Phi0, mat.T0, B.Phi);
   if (!(excess > 0)) return 0;
-  const Real u_ref = Real(0.1) * kmath::sqrt(g * h);
-  const Real resting = clamp(1 - kmath::fabs(C.un - B.un) / u_ref, Real(0), Real(1));
-  return stillness(C, B, g_d, h) * fades * resting * excess;
+  return stillness(C, B, g_d, h) * fades * skin_resting(C, B, g, h) * excess;
 }
 
 // The shed through a face from its left cell L to its right cell R along g_d (positive from L to R:
@@ -150,9 +148,7 @@ KOKKOS_INLINE_FUNCTION Real face_surface_shed_flux(const CellPrim& L, const Cell
 // into the empty cell above: dust of Phi 1e-6 that fell back at 1e-2 m/s every few tenths of a
 // second (4x64).
 KOKKOS_INLINE_FUNCTION Real skin_top_factor(const CellPrim& C, const CellPrim& B, Real g_d, Real h, Real Phi0) {
-  if (!(C.Phi < Phi0)) return 1;
-  const SurfaceCellWeights w = surface_cell_weights(C, B, g_d, h, Phi0);
-  return w.top > 0 ? 1 - w.top * (1 - atmosphere_top_fraction(C, g_d, h)) : Real(1);
+  return C.Phi < Phi0 ? layer_top_fraction(C, surface_cell_weights(C, B, g_d, h, Phi0), g_d, h) : Real(1);
 }
 
 // Normal acceleration of the momentum at the face: gravity on the face's material Phi_g less the

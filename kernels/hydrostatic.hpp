@@ -112,6 +112,13 @@ KOKKOS_INLINE_FUNCTION Real atmosphere_top_fraction(const CellPrim& C, Real g_d,
   return x < Real(700) ? x / kmath::expm1(x) : Real(0);
 }
 
+// The part of a partly filled surface cell C's Phi its high face (along g) reaches, with its weights
+// w (surface_cell_weights): the top of its atmosphere as far as it is a resting layer, all of it
+// otherwise.
+KOKKOS_INLINE_FUNCTION Real layer_top_fraction(const CellPrim& C, const SurfaceCellWeights& w, Real g_d, Real h) {
+  return w.top > 0 ? 1 - w.top * (1 - atmosphere_top_fraction(C, g_d, h)) : Real(1);
+}
+
 KOKKOS_INLINE_FUNCTION SideRecon reconstruct_side(const CellPrim& M, const CellPrim& C, const CellPrim& P, Real s,
                                                   Real g_d, Real h, Limiter lim, Material mat) {
   const Real half = Real(0.5) * s;
@@ -156,7 +163,7 @@ KOKKOS_INLINE_FUNCTION SideRecon reconstruct_side(const CellPrim& M, const CellP
     const SurfaceCellWeights w = surface_cell_weights(C, g_d < 0 ? M : P, g_d, h, mat.Phi0);
     const Real sw = w.support;
     const bool high_face = s * g_d < 0;
-    const Real top = high_face && w.top > 0 ? 1 - w.top * (1 - atmosphere_top_fraction(C, g_d, h)) : Real(1);
+    const Real top = high_face ? layer_top_fraction(C, w, g_d, h) : Real(1);
     f.Phi = top * clamp(Phi_lin, Real(0), Real(0.999) * Pm);
     const Real p_eos = pressure(f.Phi, f.T, compress_G(f.Phi, Pm), mat);
     const Real p_rest = max2(C.p, Real(0.5) * kmath::fabs(g_d) * C.Phi * h);
@@ -165,6 +172,20 @@ KOKKOS_INLINE_FUNCTION SideRecon reconstruct_side(const CellPrim& M, const CellP
   }
   f.cs = safe_sqrt(sound_speed2(f.Phi, f.T, f.c, mat));
   return r;
+}
+
+// What a dense cell B must carry per unit face under a skin C lying on it (g = |g_d|): its own half
+// weight and C's whole weight. The skin merge fills B up to it, the implicit step's shed
+// (kernels/allspeed.hpp) empties B down to it.
+KOKKOS_INLINE_FUNCTION Real skin_support(const CellPrim& C, const CellPrim& B, Real g, Real h) {
+  return Real(0.5) * g * B.Phi * h + g * C.Phi * h;
+}
+
+// How much a skin C lies on B in their normal speeds (g = |g_d|): 1 moving together, 0 from
+// 0.1 sqrt(g h) apart (a skin falling onto the row, or torn off it).
+KOKKOS_INLINE_FUNCTION Real skin_resting(const CellPrim& C, const CellPrim& B, Real g, Real h) {
+  const Real u_ref = Real(0.1) * kmath::sqrt(g * h);
+  return clamp(1 - kmath::fabs(C.un - B.un) / u_ref, Real(0), Real(1));
 }
 
 // Mass a resting skin C (Phi_C < Phi0) passes into the dense cell B it lies on, per unit face and
@@ -180,11 +201,10 @@ KOKKOS_INLINE_FUNCTION Real skin_merge_flux(const CellPrim& C, const CellPrim& B
   const Real fades = dilute_fade(C.Phi, mat.Phi0) * dense_fade(B.Phi, mat.Phi0);
   if (g_d == 0 || !(fades > 0) || !(content > 0)) return 0;
   const Real g = kmath::fabs(g_d);
-  const Real carries = Real(0.5) * g * B.Phi * h + g * C.Phi * h;
+  const Real carries = skin_support(C, B, g, h);
   const Real room = clamp(1 - B.p / carries, Real(0), Real(1));
   if (!(room > 0)) return 0;
-  const Real u_ref = Real(0.1) * kmath::sqrt(g * h);
-  const Real resting = clamp(1 - kmath::fabs(C.un - B.un) / u_ref, Real(0), Real(1));
+  const Real resting = skin_resting(C, B, g, h);
   const Real speed = min2(kmath::sqrt(g * h), Real(0.5) * safe_sqrt(sound_speed2(B.Phi, B.T, B.c, mat)));
   return stillness(C, B, g_d, h) * fades * room * resting * content * speed;
 }

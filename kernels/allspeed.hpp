@@ -51,8 +51,8 @@ KOKKOS_INLINE_FUNCTION bool free_surface(Real Phi_L, Real Phi_R, Real Phi0) { re
 // tension): both halves vanish in the discrete lithostatic balance p_L - p_R = g_d h (Phi_L + Phi_R)
 // / 2, a dense cell under an empty one rests with half its weight at its centre, p = |g| h Phi / 2
 // (the explicit scheme's rest state), and a free surface (p_f = 0) pushes only the side whose
-// pressure it holds: shared by mass as across the solve's faces, the push of a dense cell on the
-// drum's staircase surface, held there by the yield stress, flung the dust beside it off at 0.5 m/s.
+// pressure it holds (shared by mass as across the solve's faces, the push of a dense cell on the
+// drum's staircase surface, held there by the yield stress, would fling the dust beside it off).
 // skin_load adds to the upper cell's extrapolation: a resting skin's content lies on its low face, so
 // it reaches the face with its whole weight, not half (the other half, times resting_skin_fraction).
 KOKKOS_INLINE_FUNCTION Real explicit_face_pressure(Real Phi_L, Real Phi_R, Real p_L, Real p_R, Real g_d, Real h,
@@ -64,15 +64,14 @@ KOKKOS_INLINE_FUNCTION Real explicit_face_pressure(Real Phi_L, Real Phi_R, Real 
 
 // How much a dilute cell lies at rest on a dense one (the upper and lower cells along g, in the
 // face's normal frame), in [0, 1]: at rest only (the explicit scheme's stillness, kernels/
-// hydrostatic.hpp), faded out as the skin nears Phi0; the cell under it counts from Phi0 on (faded
-// in over 1% of Phi0 as in the explicit scheme, 4x80's top row at Phi 0.504, inside the fade, kept
-// a stationary 6.0e-5 m/s; the face switches at Phi0 anyway, free_surface). Such a skin's content
-// lies on its low face, so the face carries its whole weight (the skin_load of
-// explicit_face_pressure), the dense cell carries that and its own half weight (resting_support),
-// and the two are no contact even as they close in. Without it a pressureless skin had no rest state on a settled top row: the
-// face held half its weight, the row pushed up against the rest, the two met as a contact held by
-// the row's yield viscosity, and their velocities (skin down, row up) cancelled in the face's mean,
-// moving no mass for ever (issue 17: 4x20 at 1.6e-4 m/s).
+// hydrostatic.hpp), faded out as the skin nears Phi0; the cell under it counts from Phi0 on, not
+// faded in as in the explicit scheme (a top row just above Phi0, inside that fade, would never come
+// to rest; the face switches at Phi0 anyway, free_surface). Such a skin's content lies on its low
+// face, so the face carries its whole weight (the skin_load of explicit_face_pressure), the dense
+// cell carries that and its own half weight (resting_support), and the two are no contact even as
+// they close in. Without it a pressureless skin has no rest state on a settled top row: the face
+// holds half its weight, the row pushes up against the rest, and the two meet as a contact whose
+// velocities (skin down, row up) cancel in the face's mean: a stationary creep that moves no mass.
 KOKKOS_INLINE_FUNCTION Real resting_skin_fraction(const CellPrim& upper, const CellPrim& lower, Real g_d, Real h,
                                                   Real Phi0) {
   if (g_d == 0) return 0;
@@ -83,7 +82,7 @@ KOKKOS_INLINE_FUNCTION Real resting_skin_fraction(const CellPrim& upper, const C
 // The pressure a dense cell under a resting skin (or vacuum) pushes its free-surface face with, in
 // the proportion rest (resting_skin_fraction): at least its half weight plus the skin's weight, the
 // explicit scheme's resting_pressure (a top row between Phi0 and the packing that carries its half
-// weight has no other rest state: 4x12 sank at 6.3e-4 m/s).
+// weight has no other rest state).
 KOKKOS_INLINE_FUNCTION Real resting_support(Real Phi, Real p, Real skin_weight, Real rest, Real g_d, Real h) {
   return p + rest * max2(Real(0.5) * kmath::fabs(g_d) * Phi * h + skin_weight - p, Real(0));
 }
@@ -115,10 +114,10 @@ KOKKOS_INLINE_FUNCTION void free_surface_pushes(const CellPrim& L, const CellPri
 // lies above what B would hold if it carried just its half weight and C's weight, Phi_B -
 // Phi_eos(carried) >= 0, weighted by the rest fades as the skin merge is. Mass crosses the step's
 // explicit free-surface faces by advection alone, so a top row packed beyond its support has no
-// other way to relax, and its push on the face is held by its (capped) yield viscosity: settling
-// from a uniform start the rising bed packed the implicit step's top row to Phi 0.589 (p 4.8 times
-// its half weight) and the bed crept at a steady 8e-10 m/s (proportional to sqrt(T_floor)) for ever.
-// The explicit scheme's HLL diffusion at the free surface relaxes the same row to its support.
+// other way to relax, and its push on the face is held by its (capped) yield viscosity: without the
+// shed a bed settling from a uniform start packs its top row to several times its half weight and
+// creeps for ever at a steady speed proportional to sqrt(T_floor). The explicit scheme's HLL
+// diffusion at the free surface relaxes the same row to its support.
 KOKKOS_INLINE_FUNCTION Real surface_shed_excess(const CellPrim& C, const CellPrim& B, Real g_d, Real h,
                                                 const Material& mat) {
   const Real fades = dilute_fade(C.Phi, mat.Phi0) * dense_fade(B.Phi, mat.Phi0);
@@ -144,9 +143,8 @@ KOKKOS_INLINE_FUNCTION Real face_surface_shed_flux(const CellPrim& L, const Cell
 // The part of a dilute cell C's MUSCL face value its high face (along g) carries, resting on the cell
 // B under it: a resting skin's content lies on its low face, so its high face sees only the top of
 // its atmosphere, nothing for a cold skin (the explicit scheme's reconstruction, kernels/
-// hydrostatic.hpp). With the shed filling the skin, the plain MUSCL value carried the skin's creep up
-// into the empty cell above: dust of Phi 1e-6 that fell back at 1e-2 m/s every few tenths of a
-// second (4x64).
+// hydrostatic.hpp). With the shed filling the skin, the plain MUSCL value would carry the skin's creep
+// up into the empty cell above, as dust that keeps falling back onto the bed.
 KOKKOS_INLINE_FUNCTION Real skin_top_factor(const CellPrim& C, const CellPrim& B, Real g_d, Real h, Real Phi0) {
   return C.Phi < Phi0 ? layer_top_fraction(C, surface_cell_weights(C, B, g_d, h, Phi0), g_d, h) : Real(1);
 }

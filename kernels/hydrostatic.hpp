@@ -41,9 +41,8 @@ KOKKOS_INLINE_FUNCTION Real dilute_fade(Real Phi, Real Phi0) {
 
 // How still a cell C and the cell B it lies on are, in [0, 1]: 1 at rest, 0 from 1% of the free-fall
 // speed of a cell, sqrt(|g_d| h), on. The rest treatments of a settling bed (a top row's support,
-// the skin merge) act only there: on a drum's surface, which turns at ~8 mm/s, they locked the
-// flowing layer into avalanches (24x24: surface speed 7 mm/s until an avalanche at 38 deg, against
-// a steady 50 mm/s at 30 deg).
+// the skin merge) act only there: on a drum's surface, which turns at ~8 mm/s, they would lock the
+// flowing layer into avalanches instead of a steady flow.
 KOKKOS_INLINE_FUNCTION Real stillness(const CellPrim& C, const CellPrim& B, Real g_d, Real h) {
   const Real u_still = Real(0.01) * kmath::sqrt(kmath::fabs(g_d) * h);
   const Real speed = max2(kmath::sqrt(C.un * C.un + C.ut * C.ut), kmath::sqrt(B.un * B.un + B.ut * B.ut));
@@ -81,9 +80,9 @@ KOKKOS_INLINE_FUNCTION SurfaceCellWeights surface_cell_weights(const CellPrim& C
 
 // Effective cell-centre pressure of such a cell resting on B: at least half its weight per unit
 // face, max(p, |g_d| Phi h / 2), in the proportion surface_cell_weights. A dense cell C continues it
-// and adds the weight of a resting skin A above it (A null: not known): a top row whose Phi lies
-// between Phi0 and the packing that carries its half weight had no discrete rest state (issue 17:
-// 4x12 sank at 6e-4 m/s for ever, its Phi constant), now it rests as a partly filled cell does.
+// and adds the weight of a resting skin A above it (A null: not known), so that a top row whose Phi
+// lies between Phi0 and the packing that carries its half weight, which has no other discrete rest
+// state, rests as a partly filled cell does.
 // A settled bed's top row holds p >= its half weight and the skin's, where this is p.
 KOKKOS_INLINE_FUNCTION Real resting_pressure(const CellPrim& C, const CellPrim& B, const CellPrim* A, Real g_d, Real h,
                                              const Material& mat) {
@@ -141,8 +140,8 @@ KOKKOS_INLINE_FUNCTION SideRecon reconstruct_side(const CellPrim& M, const CellP
     const Real dp = pP - pC - g_d * h * Real(0.5) * (C.Phi + P.Phi);
     const Real sigma = limited_slope(dm, dp, lim);
     // Clamped at 0 for the Riemann problem; the correction still applies the whole weight (a
-    // clamp-consistent correction took the weight above p_C from a top row with p_C < w/2, a false
-    // equilibrium: a settling bed's top row sat at p_C = w/2 under a skin it could not carry).
+    // clamp-consistent correction would take the weight above p_C from a top row with p_C < w/2: a
+    // false equilibrium under a skin the row cannot carry).
     f.p = max2(pC + half * (g_d * C.Phi * h + sigma), Real(0));
     r.correction = -half * g_d * C.Phi * h;
     // Where the pressure says nothing about Phi (T = 0 and p = 0 at a free surface) the limited
@@ -155,11 +154,11 @@ KOKKOS_INLINE_FUNCTION SideRecon reconstruct_side(const CellPrim& M, const CellP
     // As a partly filled surface cell (weight sw, surface_cell_weights) its face pressures are its
     // effective pressure -+ half its weight: a resting skin in the discrete balance
     // p_bed - w_bed / 2 = w_skin is an equilibrium with zero mass flux (HLLC at equal pressure and
-    // rest). Without it the skin's weight had no support (EOS pressure 0 at T = 0): no discrete
+    // rest). Without it the skin's weight has no support (EOS pressure 0 at T = 0): no discrete
     // equilibrium exists for a bed whose mass is not a whole number of equilibrium rows, and the skin
-    // circulated for ever (issue 17). Its high face sees the top of the layer's atmosphere
+    // circulates for ever. Its high face sees the top of the layer's atmosphere
     // (atmosphere_top_fraction): a cold skin reaches it with nothing, so HLL moves no mass into the
-    // empty cell above (the MUSCL value there fed a dust of Phi 1e-6 that fell back at 3e-2 m/s).
+    // empty cell above (the MUSCL value there would feed a dust that falls back onto the bed).
     const SurfaceCellWeights w = surface_cell_weights(C, g_d < 0 ? M : P, g_d, h, mat.Phi0);
     const Real sw = w.support;
     const bool high_face = s * g_d < 0;

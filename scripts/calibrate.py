@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Calibration driver: fits model coefficients of a granflow case to measured targets (issue 15).
+"""Calibration driver: fits model coefficients of a granflow case to measured targets.
 
 Usage: /usr/bin/python3 scripts/calibrate.py SPEC.toml [--granflow PATH] [--out DIR] [--jobs N]
                                              [--sensitivity-only]

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The calibration driver's end-to-end check with granflow itself (issue 15): run the drum with a known
+"""The calibration driver's end-to-end check with granflow itself: run the drum with a known
 S0 and grain scale, take its own diagnostics as the targets, fit both back from another start with
 scripts/calibrate.py, and fail (exit 1) unless each is recovered within 5%.
 

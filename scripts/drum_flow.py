@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Flow diagnostics of a granflow tumbler run, measured the way drum experiments measure (issue 15).
+"""Flow diagnostics of a granflow tumbler run, measured the way drum experiments measure.
 
 Usage: /usr/bin/python3 scripts/drum_flow.py OUT_DIR [CASE_NAME] [SNAPSHOT.h5]
 Uses the last snapshot unless one is given; scripts/plot_tumbler.py calls run() at the end of every
@@ -25,7 +25,7 @@ the drum carries the material above its centre; the surface must descend along i
 |Omega| (h - z) is the same component of the drum's rigid rotation. u_s = u(z = 0). The shear rate is
 -du/dz (positive where u falls with depth).
 
-Layer depth delta_0, three definitions (the first two are the issue's, in the lab frame):
+Layer depth delta_0, three definitions (the first two in the lab frame):
   delta_sign: the first depth where u changes sign. In a half-filled drum that is the layer's base. In
     a drum filled beyond half (this one: h = R/2) the rigid bed between the layer and the centre also
     moves downslope, so u changes sign only near the centre, z ~ h, whatever the layer does.
@@ -46,12 +46,12 @@ Phi u is zero in a steady state.
     steady drum whose bed below delta_sign turns with it, at any fill and layer depth; it catches wall
     slip, creep and an unsteady layer. (For a half-filled drum and uniform packing Q_up = Omega
     (R^2 - delta_sign^2) / 2; the integral from r = 0 to L of Omega r Phi dr is its thin-layer limit.)
-  ratio_simple (the issue's) = Q_rel / (Phi_mean |Omega| L^2 / 2), Q_rel = the integral of
+  ratio_simple = Q_rel / (Phi_mean |Omega| L^2 / 2), Q_rel = the integral of
     Phi (u - u_rigid) over the whole line: the flux through the layer relative to the drum. For uniform
     packing Phi_mean, a steady state and any layer depth and fill, Q_rel = Phi_mean |Omega| L^2 / 2
     exactly (the integral of u_rigid over the line is -|Omega| L^2 / 2). Phi_mean: mean Phi on the line
     below the surface. It also reports ratio_simple_lab = Q_down / (Phi_mean |Omega| L^2 / 2), the
-    issue's words taken in the lab frame: R^2 / L^2 = 4/3 for a perfect steady drum at 75% fill, since
+    same ratio taken in the lab frame: R^2 / L^2 = 4/3 for a perfect steady drum at 75% fill, since
     Q_down then carries the core above the centre too.
 
 Time series (every snapshot; revolutions = t rotation_rps): core c (r < 0.3 R), wall c (0.9 R < r < R),

@@ -5,7 +5,7 @@ Usage: /usr/bin/python3 scripts/plot_tumbler.py OUT_DIR [CASE_NAME] [SNAPSHOT.h5
 Writes into OUT_DIR: figure1.png (c = phi/Phi, scale 0..1), figure2.png (Phi, scale 0.6..0.66),
 profiles.csv (azimuthally averaged c(r) and Phi(r) of the bed, r/R bins), segregation_index.csv
 (the index over every snapshot of the run: standard deviation of c over the bed, mass-weighted,
-divided by its fully segregated value sqrt(cm (1 - cm))), and prints the checks of issue 5 (core,
+divided by its fully segregated value sqrt(cm (1 - cm))), and prints the drum's checks (core,
 ring, wall, packing, surface angle, flowing-layer thickness). Uses the last snapshot unless one is
 given. scripts/tumbler_grid_study.py uses its functions.
 """
@@ -208,7 +208,7 @@ def main():
             ds = load(s)
             wr.writerow([ds["time"], segregation_index(ds)])
     print(f"segregation index:                {segregation_index(d):.3f}   (0 mixed, 1 fully segregated)")
-    import drum_flow  # drum flow diagnostics (issue 15): flow_*.csv, time_series.csv, figure3.png
+    import drum_flow  # drum flow diagnostics: flow_*.csv, time_series.csv, figure3.png
     drum_flow.run(out, case, snap)
 
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Linear stability of the hybrid kinetic / yield model (MODEL.md sections 1-3), issue 17.
+"""Linear stability of the hybrid kinetic / yield model (MODEL.md sections 1-3).
 
 Frozen-coefficient (short-wave) analysis: the equations
 
@@ -99,7 +99,7 @@ def main():
     ks = np.logspace(0, 7, 29)
     sets = {
         "MODEL defaults": Model(),
-        "issue 17 set": Model(Phi0=0.5, T0=0.3, Pm=0.64, T_floor=1e-6),
+        "softer bed": Model(Phi0=0.5, T0=0.3, Pm=0.64, T_floor=1e-6),
     }
     rows = []
     for name, m in sets.items():

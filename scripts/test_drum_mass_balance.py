@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Solver check of issue 15: in the default drum (MODEL.md's parameters) the flux through the flowing
+"""Solver check: in the default drum (MODEL.md's parameters) the flux through the flowing
 layer balances what the rigidly turning bed brings up. Runs granflow's tumbler on 32x32 (implicit
 pressure, the grid from which on the ratio has converged: 0.97-1.00 on 32x32 to 64x64) to t = 8 s and
 asserts that the mean of scripts/drum_flow.py's packing-free mass-balance ratio over the developed

@@ -4,10 +4,9 @@
 than the wall (Omega R = 15.7 mm/s). Runs granflow's tumbler to t = 5 s with both pressure steps, the
 case file's (64x64, implicit pressure) and the explicit one on 24x24, and asserts that
 scripts/drum_flow.py's surface speed u_s at t = 3, 4 and 5 s (after the 2 s spin-up) is above
-2 Omega R in each. Measured (2 threads, when the case file was 48x48): implicit 48x48 95.4, 72.0, 87.5 mm/s; explicit 24x24 65.3,
-63.8, 52.9 mm/s (303 s for both). A treatment of resting cells that held the turning surface still
-(issue 17's rest treatments before they were gated to rest) gave 8.0, 7.8, 7.7 mm/s on 24x24: the
-surface turned with the drum until it avalanched at 38 deg, and every other test passed.
+2 Omega R in each: a flowing layer runs several times faster, while a treatment of resting cells
+that holds the turning surface still (one not gated to rest) leaves it turning with the drum at about
+8 mm/s until it avalanches, which every other test lets pass.
 Usage: /usr/bin/python3 scripts/test_drum_surface_flows.py GRANFLOW [OUT_DIR]
 """
 import math

@@ -147,7 +147,7 @@ TEST(AllSpeedAcoustic, ConvergesToTheExactWaveAtAcousticCflBelowOne) {
     EXPECT_GT(order, 0.8);
   }
 }
-// Issue 17 under the implicit step: a skin at rest on a top row (free-surface face, outside the solve)
+// The settled bed under the implicit step: a skin at rest on a top row (free-surface face, outside the solve)
 // is in balance once the row carries its half weight and the skin's whole weight: the row's push
 // vanishes, and the skin's (B) is +w_skin / (2 h), which its top face's -w_skin / (2 h) (the upper
 // half of its weight, against vacuum) cancels. A row with less still rests (it carries that at rest,
@@ -172,7 +172,7 @@ TEST(AllSpeedFaces, ARestingSkinRestsOnTheRowThatCarriesIt) {
   pushes(half_row + 2 * skin_w, 0, A, B);  // over-pressed: the row pushes up, the skin rests
   EXPECT_NEAR(A, skin_w / h, 1e-12);
   EXPECT_NEAR(B, 0.5 * skin_w / h, 1e-13);
-  // Moving apart at 1% of sqrt(|g| h): half the skin's weight on the face, as before the fix.
+  // Moving apart at 1% of sqrt(|g| h): half the skin's weight on the face, as for a contact.
   const double u_still = 0.01 * std::sqrt(std::fabs(g) * h);
   pushes(half_row + skin_w, u_still, A, B);
   EXPECT_NEAR(B, 0, 1e-13);
@@ -222,10 +222,10 @@ TEST(AllSpeedLithostatic, RestsAtAHundredTimesTheExplicitStep) {
 }
 
 // From a uniform bed out of balance the implicit step settles it within the bounds (the run loop
-// checks 0 <= Phi < Phimax and T >= 0 after every step), conserving mass. Since the top row sheds
-// what it holds beyond its support (kernels/allspeed.hpp) the column under it rises for longer (bed
-// max |u_y| 2.2e-5 m/s at t = 4 s, where the packed row's held creep was 7.8e-6) and then comes to
-// rest (FlowSettledBed.ImplicitStepComesToRestEverywhereAtTheModelDefaults): checked at t = 8 s.
+// checks 0 <= Phi < Phimax and T >= 0 after every step), conserving mass. As the top row sheds what
+// it holds beyond its support (kernels/allspeed.hpp) the column under it rises for several seconds
+// and then comes to rest (FlowSettledBed.ImplicitStepComesToRestEverywhereAtTheModelDefaults):
+// checked at t = 8 s.
 TEST(AllSpeedLithostatic, UniformBedSettlesWithinTheBounds) {
   auto s = build("lithostatic", {"flow.pressure=implicit", "initial.state=uniform"});
   auto& f = flow(*s);
@@ -249,13 +249,12 @@ TEST(AllSpeedLithostatic, UniformBedSettlesWithinTheBounds) {
   EXPECT_LT(bed_u, 1e-5);
 }
 
-// Issue 14, check 4 (dam break): the implicit deposit converges to the explicit one as the grid is
-// refined. Column heights h(x) = sum_j Phi dy at t = 0.2 s on 32x16 and 64x32, each scheme against
-// the explicit run on the same grid: the relative L1 gap must shrink at least at first order (measured
-// 2026-12-20 with 0.1 s snapshots: 7.7% then 2.9%; the explicit run's own error against 128x64 is 5.8%
-// and 2.4%), and the front (where h falls below 10% of its maximum; the explicit front is converged to
-// a cell from 32x16 to 128x64) agrees within one cell on 64x32. The step follows the collapse (about
-// 1 m/s), so the implicit scheme takes only ~3x fewer steps here.
+// Dam break: the implicit deposit converges to the explicit one as the grid is refined. Column
+// heights h(x) = sum_j Phi dy at t = 0.2 s on 32x16 and 64x32, each scheme against the explicit run
+// on the same grid: the relative L1 gap must shrink at least at first order (a gap of the size of the
+// explicit run's own grid error), and the front (where h falls below 10% of its maximum; the explicit
+// front is converged to a cell) agrees within one cell on 64x32. The step follows the collapse (about
+// 1 m/s), so the implicit scheme takes only a few times fewer steps here.
 TEST(FlowDamBreak, ImplicitDepositConvergesToTheExplicitOneWithTheGrid) {
   struct Deposit {
     std::vector<double> h;

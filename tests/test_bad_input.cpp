@@ -127,9 +127,9 @@ TEST_F(BadInputTest, DiskFullMidRunExitsWithCode1AndKeepsEarlierSnapshots) {
   EXPECT_EQ(lines, 3);
 }
 
-// Issue 17: shipped case files with one bad key each. Phi at or above Phimax in the cooling and shear
-// scenes (the builders lacked the check the dam-break one has, and the run died at t = 0 with exit 3
-// after writing its folder), and S0 = 0 in the segregation column (the message blamed segregation.T).
+// Shipped case files with one bad key each: Phi at or above Phimax in the cooling and shear scenes
+// (checked by their builders, as in the dam-break one, so the run exits 2 before writing its folder),
+// and S0 = 0 in the segregation column (the message names segregation.S0, not segregation.T).
 TEST_F(BadInputTest, SceneParameterMistakesExitWithCode2NamingTheirKeyBeforeAnyOutput) {
   struct SceneCase {
     const char* scene;

@@ -111,7 +111,7 @@ TEST(ExactSolutions, SimpleShearBalanceAndStressRatio) {
   }
 }
 
-// Issue 17: the column's reference cell averages are exact, not sampled.
+// The column's reference cell averages are exact, not sampled.
 TEST(ExactSolutions, SegregationColumnCellAveragesAreExact) {
   const gf::verify::SegregationColumn col(1.0, 1.0, 0.4);  // shocks meet at t = 1, interface at 0.4
   // before the meeting: pure small below 0.2, mixed to 0.7, pure large above (t = 0.5)

@@ -1,4 +1,4 @@
-// Issue 6's stiff and extreme cases on the flow solver (the table is in tests/README.md). Each case
+// The stiff and extreme cases on the flow solver (the table is in tests/README.md). Each case
 // is a case file plus --set overrides, stepped one step at a time through the run loop (so its dt
 // rule is the one tested); after every step every interior cell is scanned: all conserved components
 // finite, Phi >= 0, Phi < Phimax(c), Phi T >= 0 and, with segregation, 0 <= phi <= Phi (1 + 1e-14).
@@ -259,8 +259,8 @@ TEST(Extreme, BedFallingFreelyAndLanding) {
   EXPECT_NEAR(r.dt.front(), std::sqrt(0.4 * (0.1 / 16) / 9.81), 1e-12);
 }
 
-// Session 2 recorded a failure here (Phi = 0.63505 > Phimax = 0.632 at step 65) and skipped the test; on
-// the session-3 code it holds every bound at every step without any step retry.
+// The inviscid pressureless bed falls, lands and is compressed with every bound held at every step,
+// without any step retry (retries are off, so a bound broken once fails the test).
 TEST(Extreme, InviscidPressurelessBedFallingAndLanding) {
   Case c = load("falling-bed", {"flow.viscous=false", "time.step_retries=0"});
   run_checked<false>(c, 1000);
@@ -396,7 +396,7 @@ TEST(Extreme, TimeStepBelowTheStableOneIsObeyed) {
 
 // ---- the implicit pressure step (flow.pressure = "implicit") on the same extremes ----
 
-// Issue 14, check 3: the inviscid pressureless bed falls, lands and is compressed with every bound
+// The inviscid pressureless bed falls, lands and is compressed with every bound
 // held at every step, without retries, at the step the flow sets (no sound speed in it).
 TEST(Extreme, ImplicitPressureInviscidBedFallingAndLanding) {
   Case c = load("falling-bed", {"flow.viscous=false", "time.step_retries=0", "flow.pressure=implicit"});

@@ -188,12 +188,12 @@ TEST(FlowViscous, OperatorIsSymmetricPositiveDefiniteWithWallsAndPeriodicity) {
       }
 }
 
-// Issue 17: u_x = (-1)^i in one row, u_y = 0, uniform eta, periodic x. Each of the row's nx x faces
+// u_x = (-1)^i in one row, u_y = 0, uniform eta, periodic x. Each of the row's nx x faces
 // carries Dx ux = 2/dx and each of the 2 nx y faces above and below it Dy ux = 1/dy. The gradient
 // form's energy is then 2E = V eta (4 nx/dx^2 + 2 nx/dy^2); the symmetric form doubles the normal
 // part and keeps the shear part: V eta (8 nx/dx^2 + 2 nx/dy^2). Without the hourglass term the node
-// mean (Dy ux at a node = mean of +1/dy and -1/dy) missed the shear part, and this mode over a
-// resting bed cost only its x faces: in a skin of no viscosity of its own it never decayed.
+// mean (Dy ux at a node = mean of +1/dy and -1/dy) would miss the shear part, and this mode over a
+// resting bed would cost only its x faces: in a skin of no viscosity of its own it would never decay.
 TEST(FlowViscous, SymmetricFormChargesAColumnAlternatingVelocityItsShear) {
   double energy[2] = {0, 0};
   for (int form = 0; form < 2; ++form) {
@@ -350,7 +350,7 @@ TEST(FlowFloors, SettledBedDoesNotDependOnTheTemperatureFloor) {
   EXPECT_LT(diff / norm, 1e-3);
 }
 
-// Issue 4's coupled scene: segregation feeds back into the packing through Phimax(c).
+// The coupled scene (segregation-packing): segregation feeds back into the packing through Phimax(c).
 TEST(FlowSegregation, MixedZonePacksDenserThanAPureBedAndBoundsHold) {
   std::vector<double> Phi[2], c;
   double small0 = 0, small1 = 0;

@@ -1,4 +1,4 @@
-// Diffusive remixing on the flow solver (issue 15): cases/remixing-column.toml, the segregating
+// Diffusive remixing on the flow solver: cases/remixing-column.toml, the segregating
 // column of cases/segregation-packing.toml kept agitated at a fixed T, with segregation.remixing on
 // and the packing independent of c. Its steady state balances segregation and remixing at every face,
 // q Phi c (1 - c) = D Phi dc/dz (Gray & Chugunov 2006, MODEL.md 5.6), so ln(1/c - 1) is linear in

@@ -1,8 +1,7 @@
-// Issue 17: a bed that settles from a uniform start must come to rest everywhere, its partly filled
-// surface row and the dilute skin above it included, at any width and resolution; an x-uniform bed
-// must stay x-uniform. Two parameter sets: MODEL.md's defaults (the shipped lithostatic case), and
-// the issue's (a softer bed, T0 0.3, Phi0 0.5, with flow.T_floor 1e-6), where the skin circulated at
-// 0.12 m/s and the column masses of an x-uniform bed drifted apart by 1.6%.
+// A bed that settles from a uniform start must come to rest everywhere, its partly filled surface
+// row and the dilute skin above it included, at any width and resolution; an x-uniform bed must stay
+// x-uniform. Two parameter sets: MODEL.md's defaults (the shipped lithostatic case), and a softer bed
+// (T0 0.3, Phi0 0.5, with flow.T_floor 1e-6), whose skin is the harder one to bring to rest.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -53,7 +52,7 @@ ColumnSpread column_spread(const gf::FlowScene<false>& f) {
   return r;
 }
 
-// The issue's parameter set (without the grid and the time).
+// The softer bed's parameter set (without the grid and the time).
 const std::vector<std::string> kIssueSet = {"material.T0=0.3",        "material.Phi0=0.5",      "material.packing=constant",
                                             "material.Phimax=0.64",   "grid.ly=0.15",           "initial.bed_height=0.8",
                                             "initial.Phi=0.58",       "flow.T_floor=1e-6"};
@@ -112,12 +111,10 @@ void expect_rest(const Settled& r, const char* what) {
 
 }  // namespace
 
-// The issue's grids were 4x80, 8x40 (lx 0.015) and 16x80 (lx 0.03); these are 4 to 64 cells wide
-// and 8 to 40 high, the skin a partly filled row in each. Beds of fewer than ~16 rows did not rest
-// before the skin merge (kernels/hydrostatic.hpp): a top row between Phi0 and the packing that
-// carries its half weight had no discrete rest state (4x12 sank at 6.0e-4 m/s for ever, its Phi
-// constant, its weight held by the yield stress of a compaction that moved no mass). Now every one
-// of these is below 1e-10 m/s by t = 3 s (1e-14 measured).
+// Grids 4 to 64 cells wide and 8 to 40 high, the skin a partly filled row in each. Short beds need
+// the skin merge and the top row's support (kernels/hydrostatic.hpp): a top row between Phi0 and
+// the packing that carries its half weight has no other discrete rest state. Every one must be below
+// 1e-10 m/s by t = 3 s.
 TEST(FlowSettledBed, ComesToRestEverywhereAtTheIssueParameters) {
   const int grids[][2] = {{4, 8}, {4, 12}, {4, 16}, {4, 20}, {8, 40}, {16, 20}, {64, 12}};
   for (const auto& n : grids) {
@@ -128,19 +125,13 @@ TEST(FlowSettledBed, ComesToRestEverywhereAtTheIssueParameters) {
   }
 }
 
-// The same beds under the implicit pressure step (issue 14's all-speed step). Its free-surface faces
-// are explicit (kernels/allspeed.hpp) and had neither of the explicit scheme's rest treatments:
-// 4x20 kept a stationary velocity that moved no mass (max |u| 1.6e-4 m/s from t = 3 s to 160 s: a
-// pressureless skin hung on the top row's yield viscosity with half its weight unsupported, the
-// skin falling and the row rising, their mean at the face zero), and 4x12 the explicit scheme's
-// former gap (a top row that cannot carry its half weight, the skin too thin to fill it: 6.3e-4 m/s
-// at t = 20 s).
-// Now a resting skin's whole weight is on its low face, the row under it carries it (and its own
-// half weight) at rest, and a skin on a row with room falls in. Measured at t = 10 s: max |u|
-// 8.5e-12 m/s on 4x12 and 64x12 (the slowest: 3.9e-10 at 8 s), 2e-15 ... 5.3e-14 on the others; the
-// settled columns are the explicit scheme's (L1 against the exact column 2.471e-4 on 4x20, 6.208e-5
-// on 8x40, 1.554e-5 on 4x80, as there). The solves run to 1e-12, as in the x-uniform test: at the
-// default 1e-9 the solvers' own error spreads the column masses by up to 5e-12 during the settling.
+// The same beds under the implicit (all-speed) pressure step. Its free-surface faces are explicit
+// (kernels/allspeed.hpp) and carry the same rest treatments: a resting skin's whole weight is on its
+// low face, the row under it carries it (and its own half weight) at rest, and a skin on a row with
+// room falls in. Without them a pressureless skin hangs on the top row's yield viscosity, skin
+// falling and row rising, a stationary velocity that moves no mass. The slowest grids (4x12, 64x12)
+// need until t = 10 s. The solves run to 1e-12, as in the x-uniform test: at the default 1e-9 the
+// solvers' own error spreads the column masses beyond the 1e-12 asserted.
 TEST(FlowSettledBed, ImplicitStepComesToRestEverywhereAtTheIssueParameters) {
   const int grids[][2] = {{4, 8}, {4, 12}, {4, 16}, {4, 20}, {4, 80}, {8, 40}, {16, 20}, {64, 12}};
   std::vector<std::string> sets = kIssueSet;
@@ -155,13 +146,11 @@ TEST(FlowSettledBed, ImplicitStepComesToRestEverywhereAtTheIssueParameters) {
 }
 
 // MODEL.md's defaults, the floor flow.T_floor = 1e-20 included: every cell of 4x16, 16x16 and 64x8
-// is below 1e-10 m/s by t = 3 s (measured 5.9e-12, 5.9e-12 and 5.5e-18), the skin's horizontal
-// velocity included (before the symmetric stress's hourglass term the skin kept u_x = +-6.0e-10 m/s
-// alternating column by column, a mode the node-mean shear did not see), the column masses equal.
-// At the former default floor 1e-12 only 4x16 rested, by t = 10 s: the capped yield viscosity's creep
-// (next test). The solves run to 1e-12, as in the x-uniform test: at the default 1e-9 the solvers'
-// own error spreads the column masses by 2.7e-10 (16x16) and 4.3e-11 (64x8); at 1e-12 by 3.8e-13 and
-// 2.4e-13.
+// is below 1e-10 m/s by t = 3 s, the skin's horizontal velocity included (the symmetric stress's
+// hourglass term charges a column-alternating u_x, which the node-mean shear does not see), the
+// column masses equal. A higher floor leaves the capped yield viscosity's slow creep (next test).
+// The solves run to 1e-12, as in the x-uniform test: at the default 1e-9 the solvers' own error
+// spreads the column masses beyond the 1e-12 asserted.
 TEST(FlowSettledBed, ComesToRestEverywhereAtTheModelDefaults) {
   const int grids[][2] = {{4, 16}, {16, 16}, {64, 8}};
   for (const auto& n : grids) {
@@ -173,14 +162,11 @@ TEST(FlowSettledBed, ComesToRestEverywhereAtTheModelDefaults) {
 }
 
 // The same at the defaults under the implicit step. Its free-surface faces move mass by advection
-// alone (kernels/allspeed.hpp), and settling from the uniform start the rising bed packed the top row
-// beyond what it carries: on 4x32 Phi 0.589 at p 4.8 times its half weight, held by its capped yield
-// viscosity, the bed creeping at a stationary 8.2e-10 m/s (proportional to sqrt(T_floor)) and the
-// column 1.0e-2 off the exact one (L1). With the shed (a resting top row passes what it holds beyond
-// its support up into the skin) the top row rests at the explicit scheme's state (Phi 0.5718 against
-// 0.5716) and the bed comes to rest, more slowly on finer grids (max |u| e-folding 1.1 s on 4x16, 3.7 s
-// on 4x32; at t = 50 s 7.2e-11 m/s on 4x32, 1.8e-22 ... 3.7e-15 on the others). The settled column is the explicit scheme's:
-// L1 within 25% of its 2.11e-4 (4x16) and 8.82e-5 (4x32) (`granflow verify lithostatic` at t = 14 s).
+// alone (kernels/allspeed.hpp), so the rising bed packs its top row beyond what it carries; the shed
+// (a resting top row passes what it holds beyond its support up into the skin) brings the row to the
+// explicit scheme's state and the bed to rest, more slowly on finer grids (hence t = 55 s). The
+// settled column is the explicit scheme's: L1 within 25% of the explicit L1 on the same grid
+// (`granflow verify lithostatic` at t = 14 s).
 TEST(FlowSettledBed, ImplicitStepComesToRestEverywhereAtTheModelDefaults) {
   struct Case {
     int nx, ny;
@@ -202,11 +188,9 @@ TEST(FlowSettledBed, ImplicitStepComesToRestEverywhereAtTheModelDefaults) {
 // cooled to T = 0 is rigid in the model (eta = eta0 p_y / sqrt(T) diverges), the floor
 // flow.T_floor caps it at eta0 p_y / sqrt(T_floor) (MODEL.md), and the capped bed creeps like a
 // Kelvin-Voigt solid under the small imbalance left when it froze, at a speed inversely
-// proportional to the cap. On 4x32 (max |u| 4.8e-6 m/s at t = 2 s with the former default 1e-12) the speed
-// at a given time is proportional to sqrt(T_floor): 5.12e-8 at 1e-16, 5.11e-10 at 1e-20, its decay
-// the same (e-folding 1.6 s, the scheme's relaxation of the imbalance, which halving the cfl
-// slows to 2.6 s). In the model's limit T_floor -> 0 the bed rests; at 1e-20 it is below 1e-10 m/s
-// everywhere by t = 6 s (4.5e-11 expected from the decay).
+// proportional to the cap. On 4x32 the speed at a given time is proportional to sqrt(T_floor), its
+// decay (the scheme's relaxation of the imbalance) the same at every floor. In the model's limit
+// T_floor -> 0 the bed rests; at 1e-20 it is below 1e-10 m/s everywhere by t = 6 s.
 TEST(FlowSettledBed, DefaultsCreepIsTheViscosityCapsAndStopsWithIt) {
   const auto speed_at = [](const char* floor, std::initializer_list<double> times) {
     auto s = build("lithostatic", {std::string("flow.T_floor=") + floor, "grid.nx=4", "grid.ny=32",
@@ -227,14 +211,13 @@ TEST(FlowSettledBed, DefaultsCreepIsTheViscosityCapsAndStopsWithIt) {
   EXPECT_LT(at20[1], at20[0]);
 }
 
-// Issue 17: the viscous operator counted the faces between two ghost cells, which doubled the first
-// and last columns' vertical coupling under periodic x, so an x-uniform bed grew x-variation from its
-// first implicit step (|u_x| 1.8e-3 m/s). A uniform bed under periodic x must stay x-uniform: column
-// masses equal and u_x at round-off, after one step and after 200.
+// A uniform bed under periodic x must stay x-uniform: column masses equal and u_x at round-off,
+// after one step and after 200. Guards the viscous operator against counting the faces between two
+// ghost cells, which would double the first and last columns' vertical coupling under periodic x.
 // The implicit solves run to flow.solver_rtol = 1e-12 here: the red-black Gauss-Seidel smoother of
 // the MG preconditioner is not invariant under a shift by one cell, so the solves' own error varies
-// in x. At the default 1e-9 that error alone spreads the column masses by 1.2e-12 in 200 steps on
-// 8x32 (2e-15 at 1e-12, 1.6e-16 at 1e-14); the operator itself is tested, not the solver tolerance.
+// in x, and at the default 1e-9 it alone spreads the column masses by about 1e-12 in 200 steps; the
+// operator itself is tested, not the solver tolerance.
 TEST(FlowLithostatic, XUniformBedStaysXUniformUnderPeriodicX) {
   for (int nx : {4, 8}) {
     // Square cells: lx = nx dy with the case file's ly = 0.1 and ny = 32.
@@ -254,10 +237,9 @@ TEST(FlowLithostatic, XUniformBedStaysXUniformUnderPeriodicX) {
   }
 }
 
-// `granflow verify lithostatic` on the settled state (issue 17): the error against the exact column's
-// cell averages, the partly filled surface cell included, converges. Run on the issue's parameters,
-// which settle to 1e-10 m/s within t = 4 s at these grids (the defaults creep for longer; the README
-// lists both). Measured: L1 2.47e-4, 6.21e-5 (order 1.99), Linf 2.5e-3, 1.2e-3.
+// `granflow verify lithostatic` on the settled state: the error against the exact column's cell
+// averages, the partly filled surface cell included, converges (second order). Run on the softer
+// bed's parameters, which settle to 1e-10 m/s within t = 4 s at these grids.
 TEST(FlowSettledBed, VerifyLithostaticConvergesOnTheSettledState) {
   gf::VerifyOptions opt;
   opt.name = "lithostatic";

@@ -131,11 +131,9 @@ class SolverGuessTest : public gf::test::TempDirTest {
 
 // What the default start buys, measured against a tight-tolerance reference on a flowing 16x16 drum:
 // over 300 steps the extrapolated start at rtol 1e-9 takes fewer CG iterations than the explicit start
-// at the former default 1e-8, and after 30 steps it is closer to the reference. Accuracy is compared
-// at 30 steps because by 300 the flow itself has amplified any difference: since the resting-surface
-// support of issue 17 the free surface's cells switch between treatments as they cross Phi0, and
-// 1e-9 differences grow to 5e-6 .. 2e-5 either way (before it, 8.6e-8 vs 7.3e-10 at 300 steps).
-// Measured at 30 steps: 3.1e-8 vs 2.4e-10 on 1 thread, 2.2e-7 vs 4.8e-9 on 2.
+// at rtol 1e-8, and after 30 steps it is closer to the reference. Accuracy is compared at 30 steps
+// because by 300 the flow itself has amplified any difference: the free surface's cells switch
+// between rest treatments as they cross Phi0, and 1e-9 differences grow to 1e-5 either way.
 TEST_F(SolverGuessTest, ExtrapolatedStartIsCheaperAndCloserToTheReference) {
   const std::vector<std::string>& grid = kGrid;
   const gf::Checkpoint& start = *start_;

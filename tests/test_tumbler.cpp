@@ -123,7 +123,7 @@ TEST(Tumbler, CoarseDrumConservesMassKeepsBoundsAndTheWallDragsTheBed) {
   for (const char* pressure : kSchemes) expect_dragged_drum(pressure, 24, 0.3);
 }
 
-// The issue's "few seconds": the coarsest tumbler for 2 s (a tenth of a turn, the surface past the
+// A few seconds of the coarsest tumbler: 2 s (a tenth of a turn, the surface past the
 // repose angle and flowing), bounds every step, mass and small mass to 1e-12, and the bed below the
 // flowing layer still turning with the drum.
 TEST(Tumbler, CoarsestDrumForTwoSecondsStaysBoundedConservativeAndDragged) {
@@ -169,7 +169,7 @@ TEST(Tumbler, CoarsestGridStartsWithEitherWall) {
 }
 
 // Ten times the paper's rotation rate and a hundred times its segregation. The implicit step's limit
-// counts the wall's speed in the cut cells (without it its first step was 2e-2 s: a cut cell emptied).
+// counts the wall's speed in the cut cells (without it the first step from rest can empty a cut cell).
 TEST(Tumbler, ExtremeVariantFastRotationAndStrongSegregationStaysBoundedAndConservative) {
   for (const char* pressure : kSchemes) {
     SCOPED_TRACE(pressure);
@@ -195,10 +195,11 @@ double mean_radius(Tumbler& s) {
 }
 }  // namespace
 
-// Issue 6's centrifuging case: at 10 rev/s the centrifugal acceleration (~200 m/s^2) beats gravity
+// The centrifuging case: at 10 rev/s the centrifugal acceleration (~200 m/s^2) beats gravity
 // twenty times over, the bed is thrown against the wall and must stay bounded and conservative there.
 // The implicit step takes a few steps again smaller (the run loop's retries, as granflow run), and
-// needs the wall's speed in its step limit: at rest at t = 0 its first step had been 2e-2 s.
+// needs the wall's speed in its step limit (the bed is at rest at t = 0, so without it the first
+// step would ignore the turning wall).
 TEST(Tumbler, CentrifugingAt10RevPerSecondPressesTheBedToTheWall) {
   for (const char* pressure : kSchemes) {
     SCOPED_TRACE(pressure);

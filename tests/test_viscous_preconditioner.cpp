@@ -110,8 +110,8 @@ TEST(BalancedMode, SolvesItsModeExactlyAndIsSymmetricPositive) {
 }
 
 // The V-cycle blocks bound the drum's operator at the floor's cap: largest eigenvalue of M A of order
-// one. With the tangential couplings taken from the face's two cells instead of the node terms'
-// four, it was 7.2e3 (frictionless wall, 24x24 at T_floor 1e-20), and CG needed 600-700 iterations.
+// one: the tangential couplings are the node terms' (four-cell viscosity); the face's two cells
+// alone would leave an eigenvalue of order 1e4 and CG hundreds of iterations.
 TEST(FlowViscous, PreconditionerBoundsTheRestingDrumOperatorAtTheFloor1e20) {
   for (const char* wall : {"tumbler.wall_friction_coefficient=0", "tumbler.wall_friction_coefficient=0.5"}) {
     SCOPED_TRACE(wall);

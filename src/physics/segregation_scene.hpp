@@ -33,8 +33,8 @@ struct SegregationSetup {
   PointField c_initial = [](Real, Real) { return Real(0.5); };  // averaged over each cell
   PointFieldInTime c_exact;  // optional: the error_vs_exact reference (averaged over each cell)
   int subsamples = 16;       // per direction, for the cell averages of c_initial and c_exact
-  // optional, preferred over c_exact: the exact average over the cell [x0, x1] x [y0, y1] at t (issue 17:
-  // sampling a piecewise-constant reference put an O(h / subsamples) error into the reference itself)
+  // optional, preferred over c_exact: the exact average over the cell [x0, x1] x [y0, y1] at t
+  // (sampling a piecewise-constant reference puts an O(h / subsamples) error into the reference itself)
   std::function<Real(Real x0, Real x1, Real y0, Real y1, Real t)> c_exact_cell;
   Real diffusivity = 0;      // D of remixing [m^2/s]; 0: off
   SolveControls remixing_solve{1e-10, 0, 200};

@@ -1,4 +1,4 @@
-// Initial states of issue 6's stiff and extreme cases that no verification scene can make: a single
+// Initial states of the stiff and extreme cases that no verification scene can make: a single
 // filled cell in vacuum, a bed in free fall above the floor, one cell of a different temperature in a
 // uniform bed, and a bed with a sharp jump in the small-particle share. They have no exact solution;
 // tests/test_extreme.cpp runs them for bounds and conservation.

@@ -89,9 +89,9 @@ std::unique_ptr<Scene> build_cooling(const config::Params& p) {
 struct LithostaticProfile {
   Material mat;
   Real Pm, gabs, h_s = 0;
-  // Phi0 at the surface itself (depth 0): Simpson's first node is there, and 0 in its place lost
-  // Phi0 h / 1200 of the mass, which raised h_s by 1e-4 m and put an error of 1e-4 m x Phi0 / dy in
-  // the surface cell of the reference (Linf 0.045 at 4x80, growing as dy shrank; issue 17).
+  // Phi0 at the surface itself (depth 0): Simpson's first node is there, and 0 in its place would
+  // lose Phi0 h / 1200 of the mass, raise h_s and put an error that grows as dy shrinks into the
+  // reference's surface cell.
   Real Phi_at_depth(Real depth) const {
     return depth < 0 ? Real(0) : lithostatic_Phi(lithostatic_p_at_depth(depth, Pm, mat, gabs), Pm, mat);
   }
@@ -147,7 +147,7 @@ std::vector<Real> discrete_lithostatic_rows(int top_row, Real dy, Real Pm, Real 
   return Phi;
 }
 
-// kCoupled: the segregating column of issue 4 (no exact solution: c changes the packing under way).
+// kCoupled: the coupled segregating column, segregation-packing (no exact solution: c changes the packing under way).
 template <bool kCoupled>
 std::unique_ptr<Scene> build_column(const config::Params& p) {
   return build_flow(p, [](const config::Params& pp, auto& s) {

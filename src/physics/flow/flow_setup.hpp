@@ -31,8 +31,8 @@ struct FlowSetup {
   bool local_sources = true;  // viscous heating and collisional dissipation of T
   // Below Phi_vacuum: velocity and T are taken as 0, HLL replaces HLLC. Dust above it moves and is
   // heated, and the viscous heating per unit mass, eta0 sqrt(T) G |grad u|^2, does not fall with Phi:
-  // at 1e-10 the drum's dust of Phi 1e-10..1e-9 heated itself to T ~ 10 m^2/s^2 on 64x64 and expanded
-  // at metres per second until the implicit step collapsed (README, issue 14).
+  // with a threshold as low as 1e-10 the drum's lightest dust heats itself to T ~ 10 m^2/s^2, expands
+  // at metres per second and collapses the implicit step, hence 1e-6.
   Real Phi_vacuum = 1e-6;
   Real Phi_mass_floor = 1e-6; // floor of Phi in the implicit solves' mass term
   Real solver_rtol = 1e-9;

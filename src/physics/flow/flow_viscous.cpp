@@ -388,9 +388,9 @@ FlowStepStats FlowViscousSolver::solve(const Array4& U, const Array4& W, Real dt
     SolveControls tctl = ctl;
     // T is resolved to the square of the velocity resolution (1e-15 m/s above): sqrt(T) is a speed
     // (fluctuations, sound), and the HLLC star speed between two resting dilute cells is of the order
-    // of sqrt(T) times their relative pressure difference. An unresolved T of 1e-19 m^2/s^2 left by a
-    // 1e-20 tolerance differed between columns (the red-black smoother is not shift-invariant) and
-    // moved 8e-11 of the column masses of an x-uniform settled bed in 4 s (issue 17).
+    // of sqrt(T) times their relative pressure difference. A coarser tolerance leaves an unresolved T
+    // that differs between columns (the red-black smoother is not shift-invariant) and so moves mass
+    // between the columns of an x-uniform settled bed.
     tctl.atol = 1e-30 * mass_norm;
     const SolveStats s = pcg(box, op, prec, b, x, ws_T_, tctl);
     require_converged("conduction", s);

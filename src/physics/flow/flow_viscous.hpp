@@ -7,7 +7,7 @@
 //                + 1/2 sum_nodes  w V eta ((hg ux / 2dy)^2 + (hg uy / 2dx)^2)
 //   (hg: the node's hourglass difference u_ur - u_lr - u_ul + u_ll, so that its (Dy ux)^2 and
 //   (Dx uy)^2 parts are the compact face sums: the node mean alone leaves a column-alternating
-//   u_x free, issue 17; zero for linear fields and rigid rotation)
+//   u_x free; zero for linear fields and rigid rotation)
 //   gradient:  E = 1/2 sum_faces  w V eta |D_n u|^2                   (eta grad u : grad u)
 // with compact normal differences at faces and 4-cell differences at nodes, ghosts given by the
 // boundary conditions, and w = 1/2 on wall faces/nodes (their dual cell is half a cell). The

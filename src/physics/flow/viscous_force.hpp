@@ -70,10 +70,9 @@ struct ViscousForce {
     fx = 0;
     fy = 0;
     // A face between two ghost cells lies outside the domain and is not in E: the x faces of a ghost
-    // row and the y faces of a ghost column count 0. (Counting them, as the ghost ring did before
-    // issue 17, doubled the first and last columns' vertical coupling under periodic x and the first
-    // and last rows' horizontal one at walls: no longer translation invariant, so an x-uniform bed
-    // grew x-variation from its first implicit step.)
+    // row and the y faces of a ghost column count 0. (Counting them would double the first and last
+    // columns' vertical coupling under periodic x and the first and last rows' horizontal one at
+    // walls: no longer translation invariant, so an x-uniform bed would grow x-variation.)
     const bool row_inside = j >= g.ng && j < g.ng + g.ny, col_inside = i >= g.ng && i < g.ng + g.nx;
     for (int s = 0; s < 2; ++s) {
       const Real sgn = s == 0 ? Real(1) : Real(-1);
@@ -132,8 +131,8 @@ struct ViscousForce {
         fx += tau * (b == 0 ? Real(1) : Real(-1)) * Real(0.5) * idy;
         fy += tau * (a == 0 ? Real(1) : Real(-1)) * Real(0.5) * idx;
         // Hourglass part: the node's two column (row) differences of u_x (u_y) may differ; their
-        // mean above cannot see that, so a column-alternating u_x over a resting bed cost nothing
-        // (issue 17). E gains w V eta/2 ((hg/2dy)^2 + (hg/2dx)^2), which makes the (Dy ux)^2 and
+        // mean above cannot see that, so a column-alternating u_x over a resting bed would cost
+        // nothing. E gains w V eta/2 ((hg/2dy)^2 + (hg/2dx)^2), which makes the (Dy ux)^2 and
         // (Dx uy)^2 parts the compact face sums; linear fields and rigid rotation have hg = 0.
         const Real hgx = V(0, k, jb, ia) - V(0, k, jb - 1, ia) - V(0, k, jb, ia - 1) + V(0, k, jb - 1, ia - 1);
         const Real hgy = V(1, k, jb, ia) - V(1, k, jb - 1, ia) - V(1, k, jb, ia - 1) + V(1, k, jb - 1, ia - 1);

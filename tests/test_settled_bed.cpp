@@ -253,6 +253,25 @@ TEST(FlowSettledBed, VerifyLithostaticConvergesOnTheSettledState) {
   EXPECT_GE(rows[1].order_l1, 1.5);
 }
 
+// granflow verify takes the case's [verify] grid and end time (lithostatic: from 4x8, to t = 14 s),
+// and the command line's grid.ny or time.t_end where it sets them.
+TEST(FlowSettledBed, VerifyTakesTheCasesVerifySectionUnlessTheCommandLineSetsTheGrid) {
+  gf::VerifyOptions opt;
+  opt.name = "lithostatic";
+  opt.levels = 2;
+  opt.overrides = {"verify.t_end=0.002"};
+  auto rows = gf::run_convergence(opt);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].ny, 8);
+  EXPECT_EQ(rows[1].ny, 16);
+  EXPECT_LT(rows[1].steps, 1000);  // 0.002 s, not the section's 14 s
+  opt.overrides = {"grid.ny=12", "time.t_end=0.002"};
+  rows = gf::run_convergence(opt);
+  EXPECT_EQ(rows[0].ny, 12);
+  EXPECT_EQ(rows[1].ny, 24);
+  EXPECT_LT(rows[1].steps, 1000);
+}
+
 // The skin merge of kernels/hydrostatic.hpp, point by point: a skin at rest on a top row that cannot
 // carry it falls in; the flux stops where the row carries the skin, fades out with the cells' speed
 // and across Phi0 on either side, and never moves more than cfl / 2 of the skin

@@ -53,6 +53,10 @@ void declare_common(config::Schema& s, const std::string& scene) {
   s.integer("verify.levels", 3, "default number of resolutions for granflow verify").min(2).max(8);
   s.choice("verify.refine", "xy", {"xy", "y"},
            "directions granflow verify refines (y: nx stays, for a problem uniform in x)");
+  s.integer("verify.nx", 0, "granflow verify's coarsest grid in x (0, or --set grid.nx: grid.nx)").min(0);
+  s.integer("verify.ny", 0, "granflow verify's coarsest grid in y (0, or --set grid.ny: grid.ny)").min(0);
+  s.real("verify.t_end", 0.0, "granflow verify's end time [s] (0, or --set time.t_end: time.t_end), e.g. once a settling bed has rested")
+      .min(0.0);
 }
 
 Grid grid_from(const config::Params& p) {

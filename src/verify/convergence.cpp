@@ -24,7 +24,18 @@ std::vector<ConvergenceRow> run_convergence(const VerifyOptions& opt) {
   const std::string file = find_case_file(opt.name);
   const LoadedCase base = load_case(file, opt.overrides);  // validates once before any work
   const int levels = opt.levels > 0 ? opt.levels : base.params.integer("verify.levels");
-  const int nx0 = base.params.integer("grid.nx"), ny0 = base.params.integer("grid.ny");
+  // The case's [verify] grid and end time, unless the command line sets the grid or end time itself.
+  const auto set_on_command_line = [&](const std::string& key) {
+    for (const std::string& o : opt.overrides)
+      if (o.rfind(key + "=", 0) == 0) return true;
+    return false;
+  };
+  const auto coarsest = [&](const char* verify_key, const char* grid_key) {
+    const int n = base.params.integer(verify_key);
+    return n > 0 && !set_on_command_line(grid_key) ? n : base.params.integer(grid_key);
+  };
+  const int nx0 = coarsest("verify.nx", "grid.nx"), ny0 = coarsest("verify.ny", "grid.ny");
+  const double t_end = set_on_command_line("time.t_end") ? 0.0 : base.params.real("verify.t_end");
   const bool refine_x = base.params.str("verify.refine") == "xy";
   bool self_convergence = false;
   std::vector<ConvergenceRow> rows;
@@ -34,6 +45,12 @@ std::vector<ConvergenceRow> run_convergence(const VerifyOptions& opt) {
     const int nx = refine_x ? nx0 << l : nx0, ny = ny0 > 1 ? ny0 << l : 1;
     ov.push_back("grid.nx=" + std::to_string(nx));
     ov.push_back("grid.ny=" + std::to_string(ny));
+    if (t_end > 0) {
+      std::ostringstream t;
+      t.precision(17);
+      t << "time.t_end=" << t_end;
+      ov.push_back(t.str());
+    }
     ov.push_back("output.enabled=false");
     ov.push_back("output.checkpoint_interval=0.0");
     const LoadedCase lc = load_case(file, ov);

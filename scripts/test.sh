@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The test command: sets everything up on a fresh Debian bookworm machine, then
-#   1. main    builds with warnings as errors, runs the GoogleTest suite through CTest on 2 OpenMP
-#              threads, smoke-runs the benchmarks;
+#   1. main    builds with warnings as errors, runs the GoogleTest suite through CTest, one test per
+#              core at a time (ctest -j, one OpenMP thread each, the long tests first), smoke-runs the
+#              benchmarks;
 #   2. asan    builds the tests again with AddressSanitizer + UndefinedBehaviorSanitizer
 #              (build-asan/, RelWithDebInfo) and runs them; any report fails the run;
 #   3. fuzz    builds the libFuzzer target of the case-file layer with clang (build-fuzz/) and fuzzes
@@ -10,8 +11,8 @@
 # setup that main does (scripts/setup.sh) to have been done.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-# Threads bound to cores (a user's own settings win): on this 2-core machine that was the fastest
-# setting idle and beside a busy process alike (scripts/omp_wait_study.sh; README, "Threads").
+# The benchmark smoke run's threads, bound to cores unless the caller sets its own; each test sets
+# its own one thread (tests/CMakeLists.txt).
 export OMP_NUM_THREADS="${OMP_NUM_THREADS:-2}" OMP_PROC_BIND="${OMP_PROC_BIND:-close}" OMP_PLACES="${OMP_PLACES:-cores}"
 sections="${GRANFLOW_TEST_SECTIONS:-main asan fuzz}"
 jobs=$(nproc)
@@ -21,7 +22,7 @@ wants() { case " $sections " in *" $1 "*) return 0 ;; *) return 1 ;; esac; }
 if wants main; then
   section "1/3 build (warnings as errors) and unit, verification and robustness tests"
   GRANFLOW_BUILD_DIR="$here/build" bash "$here/scripts/build.sh" -DGRANFLOW_WERROR=ON
-  (cd "$here/build" && ctest --output-on-failure --timeout 900)
+  (cd "$here/build" && ctest -j"$jobs" --output-on-failure --timeout 900)
   if [ -x "$here/build/perf/granflow_bench" ]; then
     echo "[test] benchmark smoke run (tiny sizes, not a timing)"
     (cd "$here/build" && GRANFLOW_BENCH_SMOKE=1 ./perf/granflow_bench --benchmark_min_time=0.001 >/dev/null)
@@ -41,7 +42,7 @@ if wants asan; then
   # The long physics runs (thousands of steps of the flow solver) are left to the main section: under
   # the sanitizers they would take most of CI's time and exercise no code the short tests do not.
   (cd "$here/build-asan" &&
-    UBSAN_OPTIONS="print_stacktrace=1" ctest --output-on-failure --timeout 900 \
+    UBSAN_OPTIONS="print_stacktrace=1" ctest -j"$jobs" --output-on-failure --timeout 900 \
       -E '^(Tumbler|FlowLithostatic|FlowSettledBed|FlowFloors|FlowSegregation|FlowDamBreak|FlowShear.Starting|Advection.SecondOrder|DrumFlow.DefaultDrum)')
 fi
 

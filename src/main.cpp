@@ -70,8 +70,9 @@ PreparedRun prepare_run(const std::string& case_file, const std::vector<std::str
 }
 
 int run_command(const std::string& case_file, const std::vector<std::string>& sets, const std::string& out,
-                const std::string& restart) {
+                const std::string& restart, bool count_kernels) {
   PreparedRun r = prepare_run(case_file, sets, out, restart);
+  if (count_kernels) gf::count_kernel_launches();
   const gf::RunControl& ctl = r.control;
   gf::Scene& scene = *r.scene;
   if (ctl.write_output) {
@@ -96,7 +97,7 @@ int run_command(const std::string& case_file, const std::vector<std::string>& se
   std::printf("mass: %.15e -> %.15e (rel. change %.2e)\n", s.initial.total_mass, s.final.total_mass,
               s.initial.total_mass != 0 ? (s.final.total_mass - s.initial.total_mass) / s.initial.total_mass : 0.0);
   std::printf("wall time by phase:\n");
-  gf::PhaseTimers::global().report(std::cout, s.wall_seconds);
+  gf::PhaseTimers::global().report(std::cout, s.wall_seconds, s.steps);
   if (!r.postprocess.empty() && ctl.write_output) {
     // Figures and profiles (the scene's own script; needs /usr/bin/python3 with h5py and matplotlib).
     const std::string script = std::string(GRANFLOW_SOURCE_DIR) + "/" + r.postprocess;
@@ -141,6 +142,9 @@ int main(int argc, char** argv) {
                   "continue from a checkpoint (<case>_checkpoint.h5) with its embedded case and --set overrides");
   run->add_option("--set", sets, "override a case parameter: section.key=value (repeatable)");
   run->add_option("--out", out, "output folder (default out/<case name>; on restart the checkpoint's folder)");
+  bool count_kernels = false;
+  run->add_flag("--count-kernels", count_kernels,
+                "count kernel launches per phase and step (Kokkos tool hooks; may fence after each launch on a GPU)");
   gf::VerifyOptions vopt;
   auto* verify = app.add_subcommand("verify", "convergence study of a verification case against its exact solution");
   verify->add_option("name", vopt.name, "case name (cases/<name>.toml)")->required();
@@ -184,7 +188,7 @@ int main(int argc, char** argv) {
       return gf::kExitOk;
     }
     gf::install_stop_handlers();  // SIGTERM / SIGINT: stop after the current step, state written
-    if (*run) return run_command(case_file, sets, out, restart);
+    if (*run) return run_command(case_file, sets, out, restart, count_kernels);
     if (*verify) return verify_command(vopt);
   } catch (const gf::InputError& e) {
     std::cerr << "granflow: error: " << e.what() << "\n";

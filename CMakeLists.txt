@@ -17,7 +17,7 @@ option(GRANFLOW_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang: CX
 # Kokkos: the project's own build (.deps/kokkos-install, made by scripts/setup.sh) unless the user
 # passes -DKokkos_ROOT=... for another install (3.4.1 and 4.6 checked; e.g. with CUDA or HIP).
 # CMAKE_CXX_COMPILER stays the host compiler: for a CUDA Kokkos, Kokkos' compiler launcher sends
-# only the targets that link Kokkos::kokkos to nvcc_wrapper (README, "Building for a GPU").
+# only the targets that link Kokkos::kokkos to nvcc_wrapper (README, "Threads, and building for a GPU").
 if(NOT Kokkos_ROOT AND NOT DEFINED ENV{Kokkos_ROOT} AND EXISTS "${CMAKE_SOURCE_DIR}/.deps/kokkos-install")
   set(Kokkos_ROOT "${CMAKE_SOURCE_DIR}/.deps/kokkos-install")
 endif()

@@ -14,7 +14,7 @@
 //   scene_run_tumbler/n/implicit: the drum on n x n cells over its first 0.1 s (the wall sets the bed
 //     turning), explicit (0) or implicit (1) pressure: steps, steps per second, sim_rate. The window
 //     is not the developed flow (its implicit step is larger there than at 30 s): the full runs'
-//     step counts and wall times are in perf/README.md.
+//     step counts and wall times are in docs/performance.md.
 #include <algorithm>
 #include <string>
 #include <vector>

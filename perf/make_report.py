@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Rewrites the generated part of perf/README.md from the JSON of scripts/perf_report.sh.
+"""Rewrites the generated part of docs/performance.md from the JSON of scripts/perf_report.sh.
 
 Usage: make_report.py OUT_DIR README. OUT_DIR holds threads_1.json, threads_2.json (Google Benchmark
 output, aggregates only) and lscpu.txt. Every ratio is taken between numbers of the same run: a

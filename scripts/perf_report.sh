@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Regenerates the measured tables of perf/README.md in one command: builds (scripts/build.sh), runs
+# Regenerates the measured tables of docs/performance.md in one command: builds (scripts/build.sh), runs
 # the benchmark suite on 1 and then 2 OpenMP threads (medians of 5 repetitions), writes the JSON to
-# out/perf/ and rewrites the generated part of perf/README.md with perf/make_report.py.
+# out/perf/ and rewrites the generated part of docs/performance.md with perf/make_report.py.
 # Environment: GRANFLOW_BENCH_MIN_TIME (seconds per repetition, default 0.1),
 # GRANFLOW_BENCH_FILTER (a --benchmark_filter regex, default all). About 10 minutes on 2 idle
 # cores, twice that when other jobs share them.
@@ -24,5 +24,5 @@ for threads in 1 2; do
     --benchmark_filter="${GRANFLOW_BENCH_FILTER:-.}" \
     --benchmark_out="$out/threads_$threads.json" --benchmark_out_format=json > "$out/threads_$threads.log"
 done
-/usr/bin/python3 "$here/perf/make_report.py" "$out" "$here/perf/README.md"
-echo "[perf] wrote $here/perf/README.md (raw results in $out)"
+/usr/bin/python3 "$here/perf/make_report.py" "$out" "$here/docs/performance.md"
+echo "[perf] wrote $here/docs/performance.md (raw results in $out)"

@@ -127,13 +127,50 @@ def flowing_depth(d, T_edge=1e-6):
     return y_surface - y_edge
 
 
+def mean_c(d, R, rlo, rhi):
+    """Mass-weighted mean c of the bed between rlo R and rhi R."""
+    X, Y = np.meshgrid(d["x"], d["y"])
+    m = bed_mask(d) & (np.hypot(X, Y) >= rlo * R) & (np.hypot(X, Y) < rhi * R)
+    w = (d["Phi"] * d["volume_fraction"])[m]
+    return float((d["c"][m] * w).sum() / w.sum()) if w.sum() > 0 else float("nan")
+
+
+def surface_angle(d, R):
+    """Free-surface angle [deg]: a line fit through the topmost bed cell of each column away from the wall."""
+    bed = bed_mask(d)
+    xs, ys = [], []
+    for i, x in enumerate(d["x"]):
+        if abs(x) > 0.6 * R:
+            continue
+        col = np.where(bed[:, i])[0]
+        if col.size:
+            xs.append(x)
+            ys.append(d["y"][col.max()])
+    return math.degrees(math.atan(abs(np.polyfit(xs, ys, 1)[0]))) if len(xs) > 2 else float("nan")
+
+
+def drum_checks(d, R, rows=None):
+    """The paper's checks of one snapshot: core, ring, wall c, the static bed's Phi range, the largest
+    Phimax, the free-surface angle, the interpolated flowing layer [m] and the segregation index.
+    rows: radial_profile(d, R, 20) if already computed."""
+    rows = rows if rows is not None else radial_profile(d, R, 20)
+    ring = [c for (rr, c, _, n) in rows if 0.4 < rr < 0.8 and n > 0]
+    bed = bed_mask(d)
+    k = {"core": mean_c(d, R, 0, 0.3), "ring": max(ring) if ring else float("nan"), "wall": mean_c(d, R, 0.9, 1.0),
+         "angle": surface_angle(d, R), "layer": flowing_depth(d), "index": segregation_index(d), "time": d["time"]}
+    static = bed & (d["T"] < 1e-6)  # below the flowing layer: no agitation
+    if static.any():
+        k["static_Phi"] = (float(d["Phi"][static].min()), float(d["Phi"][static].max()))
+    if "Phimax" in d:
+        k["Phimax"] = float(d["Phimax"][bed].max())
+    return k
+
+
 def main():
     out = sys.argv[1]
     case = sys.argv[2] if len(sys.argv) > 2 else "tumbler"
     snap = sys.argv[3] if len(sys.argv) > 3 else snapshots(out, case)[-1]
     d = load(snap)
-    X, Y = np.meshgrid(d["x"], d["y"])
-    r = np.hypot(X, Y)
     R = drum_radius(out)
     inside = d["volume_fraction"] > 0
     bed = bed_mask(d)
@@ -156,33 +193,17 @@ def main():
         wr.writerow(["r_over_R", "c_mean", "Phi_mean", "cells"])
         wr.writerows(rows)
 
-    def mean_c(rlo, rhi):
-        m = bed & (r >= rlo * R) & (r < rhi * R)
-        w = (d["Phi"] * d["volume_fraction"])[m]
-        return float((d["c"][m] * w).sum() / w.sum()) if w.sum() > 0 else float("nan")
-
-    ring = [c for (rr, c, _, n) in rows if 0.4 < rr < 0.8 and n > 0]
-    static = bed & (d["T"] < 1e-6)  # below the flowing layer: no agitation
+    k = drum_checks(d, R, rows)
     print(f"t = {d['time']:.3f} s, snapshot {os.path.basename(snap)}")
-    print(f"core   mean c (r < 0.3 R):       {mean_c(0, 0.3):.3f}   (paper: unchanged, 0.5)")
-    print(f"ring   max c in 0.4 R < r < 0.8 R: {max(ring) if ring else float('nan'):.3f}   (paper: small particles, >= 0.65)")
-    print(f"wall   mean c (0.9 R < r < R):    {mean_c(0.9, 1.0):.3f}   (paper: large particles, < 0.4)")
-    if static.any():
-        print(f"static bed Phi range:             {d['Phi'][static].min():.3f} .. {d['Phi'][static].max():.3f}")
-    if "Phimax" in d:
-        print(f"largest Phimax in the bed:        {d['Phimax'][bed].max():.3f}")
-    # Free-surface angle: a line fit through the topmost bed cell of each column away from the wall.
-    xs, ys = [], []
-    for i, x in enumerate(d["x"]):
-        if abs(x) > 0.6 * R:
-            continue
-        col = np.where(bed[:, i])[0]
-        if col.size:
-            xs.append(x)
-            ys.append(d["y"][col.max()])
-    if len(xs) > 2:
-        slope = np.polyfit(xs, ys, 1)[0]
-        print(f"free-surface angle:               {math.degrees(math.atan(abs(slope))):.1f} deg")
+    print(f"core   mean c (r < 0.3 R):       {k['core']:.3f}   (paper: unchanged, 0.5)")
+    print(f"ring   max c in 0.4 R < r < 0.8 R: {k['ring']:.3f}   (paper: small particles, >= 0.65)")
+    print(f"wall   mean c (0.9 R < r < R):    {k['wall']:.3f}   (paper: large particles, < 0.4)")
+    if "static_Phi" in k:
+        print(f"static bed Phi range:             {k['static_Phi'][0]:.3f} .. {k['static_Phi'][1]:.3f}")
+    if "Phimax" in k:
+        print(f"largest Phimax in the bed:        {k['Phimax']:.3f}")
+    if "angle" in k:
+        print(f"free-surface angle:               {k['angle']:.1f} deg")
     thick, ncells = flowing_layer(d, R)
     print(f"flowing layer at the centre:      {1000 * thick:.1f} mm ({ncells} cells, T > 1e-6), R = {1000 * R:.0f} mm")
     print(f"flowing layer, interpolated:      {1000 * flowing_depth(d):.1f} mm (surface Phi = 0.3 to T = 1e-6)")

@@ -13,7 +13,7 @@ closed forms, with scattered diagnostics the response surface misses by less tha
 a restarted calibration reuses every run, the sensitivity table matches the closed-form derivatives,
 failed runs are scored and listed, the fitted case carries the fitted keys and its provenance, and
 bad specs exit 2 naming the key. scripts/calibrate_synthetic.py does the same fit with granflow
-itself (README).
+itself (docs/drum.md).
 Usage: /usr/bin/python3 scripts/test_calibrate.py
 """
 import csv

@@ -52,20 +52,11 @@ def main():
         prof = pt.radial_profile(d, R, a.bins)
         n = labels[len(profiles)] if labels else f"{len(d['x'])}^2"
         profiles.append((n, d["time"], prof))
-        X, Y = np.meshgrid(d["x"], d["y"])
-        r = np.hypot(X, Y)
-        bed = pt.bed_mask(d)
-
-        def mean_c(lo, hi):
-            m = bed & (r >= lo * R) & (r < hi * R)
-            w = (d["Phi"] * d["volume_fraction"])[m]
-            return float((d["c"][m] * w).sum() / w.sum()) if w.sum() > 0 else float("nan")
-
-        ring = max(c for (rr, c, _, k) in pt.radial_profile(d, R, 20) if 0.4 < rr < 0.8 and k > 0)
+        k = pt.drum_checks(d, R)
         thick, cells = pt.flowing_layer(d, R)
         ic, jc = int(np.argmin(np.abs(d["x"]))), int(np.argmin(np.abs(d["y"])))
-        rows.append((o, n, d["time"], mean_c(0, 0.3), ring, mean_c(0.9, 1.0), pt.segregation_index(d), thick, cells,
-                     pt.flowing_depth(d), float(d["T"][jc, ic])))
+        rows.append((o, n, d["time"], k["core"], k["ring"], k["wall"], k["index"], thick, cells, k["layer"],
+                     float(d["T"][jc, ic])))
     print(f"grid study at t = {t:.2f} s ({a.bins} rings)")
     width = max(6, max(len(n) for _, n, *_ in rows))
     print(f"{'run':{width}}  t [s]   core c  ring max c  wall c  seg. index  flowing layer          interpolated  T centre")

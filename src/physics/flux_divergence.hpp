@@ -8,7 +8,7 @@
 //   dUdt(v, k, j, i) = -sum_d (F_d(i+1/2) - F_d(i-1/2)) / h_d
 // Loop pattern: each face's flux is computed once into a face array (one kernel per direction),
 // then a cell loop differences them. perf/ measures it against the fused per-cell loop that
-// evaluates each face from both of its cells: faster for every flux here (perf/README.md).
+// evaluates each face from both of its cells: faster for every flux here (docs/performance.md).
 #include <stdexcept>
 #include <string>
 #include <type_traits>

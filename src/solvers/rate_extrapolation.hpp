@@ -5,7 +5,7 @@
 // flow's time scale, far slower than the step when the step is the acoustic one (the tumbler's bed:
 // ~100 steps per flow time). r extrapolated linearly from the last two steps starts CG with an
 // error second order in dt instead of the whole correction dt r; the 24x24 tumbler's momentum solve
-// then needs 15 iterations at a 10x tighter tolerance instead of 28 (perf/README.md).
+// then needs 15 iterations at a 10x tighter tolerance instead of 28 (docs/performance.md).
 #include <string>
 
 #include "kernels/types.hpp"

@@ -1,7 +1,11 @@
 #include "core/phase_timer.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <functional>
+#include <utility>
+#include <vector>
 
 #include "core/errors.hpp"
 
@@ -39,13 +43,21 @@ void PhaseTimers::report(std::ostream& os, double total_seconds, long long steps
     for (const auto& [name, n] : launches_) total += n;
     std::snprintf(line, sizeof line, "  %9.1f launches/step\n  kernel launches per step, all phases: %.1f",
                   per_step("(other)"), steps > 0 ? double(total) / double(steps) : 0.0);
-    os << line;
+    os << line << "\n  most launched kernels, per step:";
+    std::vector<std::pair<long long, std::string>> top;
+    for (const auto& [name, n] : kernels_) top.emplace_back(n, name);
+    std::sort(top.begin(), top.end(), std::greater<>());
+    if (top.size() > 12) top.resize(12);
+    for (const auto& [n, name] : top) {
+      std::snprintf(line, sizeof line, "\n    %9.1f  %s", steps > 0 ? double(n) / double(steps) : 0.0, name.c_str());
+      os << line;
+    }
   }
   os << "\n";
 }
 
 namespace {
-void on_kernel_begin(const char*, std::uint32_t, std::uint64_t*) { PhaseTimers::global().count_launch(); }
+void on_kernel_begin(const char* name, std::uint32_t, std::uint64_t*) { PhaseTimers::global().count_launch(name); }
 }  // namespace
 
 void count_kernel_launches() {

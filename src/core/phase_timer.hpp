@@ -16,7 +16,12 @@ class PhaseTimers {
   const std::map<std::string, double>& seconds() const { return seconds_; }
   // Kernel launches, counted per innermost open phase once count_kernel_launches() is on.
   const std::map<std::string, long long>& launches() const { return launches_; }
-  void count_launch() { ++launches_[current_ ? current_ : "(other)"]; }
+  // Launches by kernel label, over all phases.
+  const std::map<std::string, long long>& kernel_launches() const { return kernels_; }
+  void count_launch(const char* kernel) {
+    ++launches_[current_ ? current_ : "(other)"];
+    ++kernels_[kernel];
+  }
   // The phase now open; enter returns the one it replaces, for leave.
   const char* enter(const char* phase) {
     const char* outer = current_;
@@ -24,13 +29,14 @@ class PhaseTimers {
     return outer;
   }
   void leave(const char* outer) { current_ = outer; }
-  // Seconds and share of each phase; with launches counted also launches per step.
+  // Seconds and share of each phase; with launches counted also launches per step, and the most
+  // launched kernels.
   void report(std::ostream& os, double total_seconds, long long steps) const;
   static PhaseTimers& global();
 
  private:
   std::map<std::string, double> seconds_;
-  std::map<std::string, long long> launches_;
+  std::map<std::string, long long> launches_, kernels_;
   const char* current_ = nullptr;
 };
 

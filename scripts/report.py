@@ -5,6 +5,7 @@ Usage:
   /usr/bin/python3 scripts/report.py claims OUT [OUT ...]      README's table of the paper's claims
   /usr/bin/python3 scripts/report.py drum OUT [OUT ...] REF    docs/validation.md's error against run time
   /usr/bin/python3 scripts/report.py verify DIR [DIR ...]      docs/validation.md's convergence table
+  /usr/bin/python3 scripts/report.py tradeoff PNG OUT [OUT ...] docs/drum.md's core against ring, by law
 
 OUT is a drum run's output folder (granflow run cases/tumbler.toml --out OUT; the last snapshot is
 used, and flow_summary.csv where scripts/drum_flow.py wrote one); REF the reference run (the finest
@@ -124,13 +125,67 @@ def verify(dirs):
         print(f"| `{name}` | {grids} | {errs} | {orders or '-'} | {wall:.1f} s |")
 
 
+def run_law(out):
+    """The segregation law and its coefficient of a run, from its run.toml."""
+    section, keys = "", {}
+    for line in open(os.path.join(out, "run.toml")):
+        line = line.split("#")[0].strip()
+        if line.startswith("["):
+            section = line.strip("[]")
+        elif "=" in line and section == "segregation":
+            k, v = (x.strip() for x in line.split("=", 1))
+            keys[k] = v.strip('"')
+    law = keys.get("law", "temperature")
+    coef = keys["shear_rate_coefficient"] if law == "shear_rate" else keys["S0"]
+    return law, float(coef), keys.get("remixing", "false") == "true"
+
+
+def tradeoff(args):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    png, outs = args[0], args[1:]
+    rows = []
+    for o in outs:
+        d = last_snapshot(o)
+        k = pt.drum_checks(d, pt.drum_radius(o))
+        rows.append(run_law(o) + (k, len(d["x"])))
+    rows.sort(key=lambda r: (r[0], r[1]))
+    print(f"<!-- scripts/report.py tradeoff {png} {' '.join(outs)} -->")
+    print("| law | coefficient | remixing | grid | core c | ring max c | wall c | index |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    for law, coef, remix, k, n in rows:
+        unit = "m (S)" if law == "shear_rate" else "s^2/m (S0)"
+        print(f"| {law} | {coef:g} {unit} | {'yes' if remix else 'no'} | {n}x{n} | {k['core']:.3f} | "
+              f"{k['ring']:.3f} | {k['wall']:.3f} | {k['index']:.3f} |")
+    fig, ax = plt.subplots(figsize=(5.5, 4.2))
+    for law, marker in (("temperature", "o"), ("shear_rate", "s")):
+        pts = [(k["ring"], k["core"], coef) for lw, coef, _, k, _ in rows if lw == law]
+        if not pts:
+            continue
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=marker, label=law)
+        for ring, core, coef in pts:
+            ax.annotate(f"{coef:g}", (ring, core), textcoords="offset points", xytext=(4, -10), fontsize=7)
+    ax.axhspan(0.47, 0.53, color="0.85", label="unchanged core 0.5 +- 0.03")
+    ax.axvline(0.8, color="0.5", ls="--", lw=0.8, label="ring 0.8")
+    ax.set_xlabel("ring: max c in 0.4..0.8 R")
+    ax.set_ylabel("core: mean c inside 0.3 R")
+    ax.set_title(f"the paper's drum at t = {rows[0][3]['time']:.0f} s, by segregation law")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    print(f"wrote {png}")
+
+
 def main():
-    if len(sys.argv) < 3 or sys.argv[1] not in ("claims", "drum", "verify"):
+    commands = {"claims": claims, "drum": drum, "verify": verify, "tradeoff": tradeoff}
+    if len(sys.argv) < 3 or sys.argv[1] not in commands:
         sys.exit(__doc__)
-    for p in sys.argv[2:]:
+    folders = sys.argv[3:] if sys.argv[1] == "tradeoff" else sys.argv[2:]
+    for p in folders:
         if not os.path.isdir(p):
             sys.exit(f"report: {p} is not a folder")
-    {"claims": claims, "drum": drum, "verify": verify}[sys.argv[1]](sys.argv[2:])
+    commands[sys.argv[1]](sys.argv[2:])
 
 
 if __name__ == "__main__":

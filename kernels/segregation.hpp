@@ -17,6 +17,12 @@ namespace gf {
 
 KOKKOS_INLINE_FUNCTION Real segregation_q_n(Real S0, Real T_f, Real g_dot_n) { return S0 * safe_sqrt(T_f) * g_dot_n; }
 
+// The shear-rate law (segregation.law = "shear_rate"): the small grains percolate along g at
+// w = S gamma_dot (1 - c), S = 0.26 d_s ln(d_l / d_s) a length (DEM fits of Fan et al., JFM 741, 2014;
+// Schlick et al., JFM 765, 2015), so J = S gamma_dot g_hat phi (Phi - phi) / Phi and
+// q_n = S gamma_dot_f (g_hat . n), gamma_dot_f the face's shear rate (kernels/shear_rate.hpp).
+KOKKOS_INLINE_FUNCTION Real shear_rate_q_n(Real S, Real gamma_f, Real g_hat_dot_n) { return S * gamma_f * g_hat_dot_n; }
+
 // The small-particle share c = phi/Phi of a cell, 0 in vacuum (Phi <= Phi_vacuum). A true division,
 // not phi * (1/Phi): x * (1/x) can round to 1 - 2^-53, and that c < 1 would leak a rounding-level
 // segregation flux out of a pure small phase (phi = Phi must stay phi = Phi exactly).
@@ -31,6 +37,11 @@ KOKKOS_INLINE_FUNCTION Real small_fraction(Real phi, Real Phi, Real Phi_vacuum) 
 // D = L_D sqrt(T) with the remixing length L_D = C_D dbar^2 / l. Like the segregation speed q it
 // scales with sqrt(T): their ratio, the Peclet number, does not depend on how agitated the flow is.
 KOKKOS_INLINE_FUNCTION Real remixing_diffusivity(Real L_D, Real T_f) { return L_D * safe_sqrt(T_f); }
+
+// Under the shear-rate law the remixing takes the measured shear rate directly: D = A_D gamma_dot_f,
+// A_D = C_D dbar^2. With q_n from the same gamma_dot_f their ratio, the Peclet number, is again
+// independent of how fast the flow shears.
+KOKKOS_INLINE_FUNCTION Real shear_rate_remixing_diffusivity(Real A_D, Real gamma_f) { return A_D * gamma_f; }
 
 // The remixing flux of phi through a face from the two cells' shares cL, cR at distance h (Phi_f =
 // the smaller of the two cells' Phi: with D dt (1/dx^2 + 1/dy^2) <= 1/2 the update is then a convex

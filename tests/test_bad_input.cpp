@@ -142,6 +142,9 @@ TEST_F(BadInputTest, SceneParameterMistakesExitWithCode2NamingTheirKeyBeforeAnyO
       {"shear", {"initial.Phi=0.632"}, "initial.Phi"},
       {"segregation-column", {"segregation.S0=0"}, "segregation.S0"},
       {"segregation-column", {"segregation.T=0"}, "segregation.T"},
+      {"tumbler", {"segregation.law=shear"}, "segregation.law"},
+      {"segregation-column", {"segregation.law=shear_rate"}, "segregation.law"},
+      {"lithostatic", {"segregation.law=shear_rate"}, "segregation.law"},
   };
   for (const SceneCase& c : cases) {
     const fs::path out = dir_ / "out";

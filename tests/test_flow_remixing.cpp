@@ -11,21 +11,15 @@
 #include <string>
 #include <vector>
 
+#include "column_profile.hpp"
 #include "flow_test_util.hpp"
 #include "physics/state_check.hpp"
 
 namespace {
 
 using gf::test::build;
+using gf::test::ColumnResult;
 using gf::test::run_to;
-
-struct ColumnResult {
-  double slope_error;  // |fitted slope / (S0 |g| / L_D) - 1|
-  double mass_drift, small_drift;
-  int cells_fitted;
-  double c_bottom, c_top;
-  bool monotone;  // c falls with height over the fitted rows
-};
 
 // The case's 4 x ny column (lx = 0.04 m: the x remixing rate stays small, ly = 0.1 m, bed 75 %).
 ColumnResult run_column(int ny, const std::string& pressure) {
@@ -44,63 +38,27 @@ ColumnResult run_column(int ny, const std::string& pressure) {
   int top = -1;
   for (int j = 0; j < g.ny; ++j)
     if (Phi[j * g.nx] > 0.5) top = j;
-  std::vector<double> y, z;
-  bool monotone = true;
-  double c_below = 2;
-  for (int j = 0; j <= top - 2; ++j) {
-    double cm = 0;
-    for (int i = 0; i < g.nx; ++i) cm += c[j * g.nx + i] / g.nx;
-    monotone = monotone && cm < c_below;
-    c_below = cm;
-    y.push_back((j + 0.5) * g.dy);
-    z.push_back(std::log(1 / cm - 1));
-  }
-  const int n = int(y.size());
-  double sy = 0, sz = 0, syy = 0, syz = 0;
-  for (int k = 0; k < n; ++k) {
-    sy += y[k];
-    sz += z[k];
-    syy += y[k] * y[k];
-    syz += y[k] * z[k];
-  }
-  const double slope = (n * syz - sy * sz) / (n * syy - sy * sy);
+  ColumnResult r;
+  const double slope = gf::test::fit_log_odds_slope(g, c, top - 2, r);
   // The exact slope from the case's parameters (cases/remixing-column.toml, MODEL.md's eta0, eps0).
   const double S0 = 1.5, gabs = 9.81, eta0 = 8e-4, eps0 = 371.0, CD = 0.042, dbar = 0.1;
   const double L_D = CD * dbar * dbar / std::sqrt(3 * eta0 / (2 * eps0));
   const double exact = S0 * gabs / L_D;
-  ColumnResult r;
   r.slope_error = std::abs(slope / exact - 1);
-  r.mass_drift = std::abs(d1.total_mass - d0.total_mass) / d0.total_mass;
-  r.small_drift = std::abs(d1.total_small - d0.total_small) / d0.total_small;
-  r.cells_fitted = n;
-  r.c_bottom = c[0];
-  r.c_top = c[(top - 2) * g.nx];
-  r.monotone = monotone;
+  r.mass_drift = gf::test::relative_drift(d0.total_mass, d1.total_mass);
+  r.small_drift = gf::test::relative_drift(d0.total_small, d1.total_small);
   std::printf("remixing column 4x%d (%s): slope of ln(1/c - 1) %.4f /m against q/D = %.4f /m (error %.3e, %d rows, "
               "c %.3f .. %.3f), mass drift %.1e, small mass drift %.1e\n",
-              ny, pressure.c_str(), slope, exact, r.slope_error, n, r.c_bottom, r.c_top, r.mass_drift, r.small_drift);
+              ny, pressure.c_str(), slope, exact, r.slope_error, r.cells_fitted, r.c_bottom, r.c_top, r.mass_drift,
+              r.small_drift);
   return r;
 }
 
 template <int N>
 void expect_converges(const std::string& pressure, const int (&ny)[N], double min_order) {
-  double e[N];
-  for (int l = 0; l < N; ++l) {
-    const ColumnResult r = run_column(ny[l], pressure);
-    e[l] = r.slope_error;
-    EXPECT_LT(r.mass_drift, 1e-12);
-    EXPECT_LT(r.small_drift, 1e-12);
-    EXPECT_GT(r.c_bottom, 0.8);  // it segregated, small particles at the bottom, and remixing keeps
-    EXPECT_LT(r.c_top, 0.3);     // a smooth profile between the pure phases
-    EXPECT_TRUE(r.monotone);
-    EXPECT_GE(r.cells_fitted, ny[l] / 2);
-  }
-  for (int l = 1; l < N; ++l) {
-    const double order = std::log2(e[l - 1] / e[l]);
-    std::printf("remixing column (%s) 4x%d: slope error %.3e, order %.2f\n", pressure.c_str(), ny[l], e[l], order);
-    EXPECT_GT(order, min_order);
-  }
-  EXPECT_LT(e[N - 1], 0.01);
+  const std::string label = "remixing column (" + pressure + ")";
+  gf::test::expect_column_converges(label.c_str(), ny, min_order, 0.8, 0.3,
+                                    [&](int n) { return run_column(n, pressure); });
 }
 
 TEST(FlowRemixing, SteadyColumnFollowsTheGrayChugunovProfileExplicitPressure) {

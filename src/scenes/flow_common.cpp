@@ -42,10 +42,19 @@ void declare_flow(config::Schema& s) {
   s.real("boundary.wall_velocity_ylo", 0.0, "tangential (x) velocity of the bottom wall [m/s]");
   s.real("boundary.wall_velocity_yhi", 0.0, "tangential (x) velocity of the top wall [m/s]");
   s.boolean("segregation.enabled", false, "solve the small-particle equation (31)/(32)");
-  s.real("segregation.S0", 1.5, "segregation strength S0 [s^2/m]").non_negative();
+  s.choice("segregation.law", "temperature", {"temperature", "shear_rate"},
+           "what drives segregation: the granular temperature, q = S0 sqrt(T) |g| (MODEL.md), or the shear rate, "
+           "w = S gamma_dot (1 - c) along g (Fan et al. 2014; Schlick et al. 2015; gamma_dot = sqrt(2 D':D') of the "
+           "in-plane deviatoric strain rate), with remixing D = C_D dbar^2 gamma_dot");
+  s.real("segregation.S0", 1.5, "segregation strength S0 of the temperature law [s^2/m]").non_negative();
+  // 0.26 d_s ln(d_l / d_s) for the paper's radius ratio 2 as 2 mm / 4 mm glass beads: 3.6044e-4 m.
+  s.real("segregation.shear_rate_coefficient", 0.26 * 2e-3 * std::log(2.0),
+         "S = 0.26 d_s ln(d_l / d_s) of the shear-rate law [m] (Fan et al. 2014; default: 2 mm / 4 mm glass beads, "
+         "the paper's radius ratio 2)")
+      .non_negative();
   s.boolean("segregation.remixing", false,
-            "diffusive remixing D = C_D dbar^2 gamma_dot (Fan et al. 2014), gamma_dot = sqrt(T) / l of the model's "
-            "steady shear (l = sqrt(3 eta0 / (2 eps0)))");
+            "diffusive remixing D = C_D dbar^2 gamma_dot (Fan et al. 2014): the measured shear rate under the "
+            "shear-rate law, else gamma_dot = sqrt(T) / l of the model's steady shear (l = sqrt(3 eta0 / (2 eps0)))");
   s.real("segregation.remixing_coefficient", 0.042, "C_D of the remixing law (Fan et al. 2014: 0.042)").positive();
   s.real("segregation.grain_diameter", 1.5e-3, "mean grain diameter dbar of the remixing law [m] (MODEL.md: 1.5 mm)")
       .positive();
@@ -102,12 +111,21 @@ FlowSetup flow_setup_from(const config::Params& p) {
   f.wall_velocity[1][1] = p.real("boundary.wall_velocity_yhi");
   f.segregation = p.boolean("segregation.enabled");
   f.S0 = p.real("segregation.S0");
+  const bool shear = p.str("segregation.law") == "shear_rate";
+  if (shear && !f.segregation) p.fail("segregation.law", "the shear-rate law needs segregation.enabled = true");
+  f.segregation_law = shear ? SegregationLaw::ShearRate : SegregationLaw::Temperature;
+  f.shear_rate_coefficient = p.real("segregation.shear_rate_coefficient");
   if (p.boolean("segregation.remixing")) {
     if (!f.segregation) p.fail("segregation.remixing", "remixing needs segregation.enabled = true");
-    if (!(m.eta0 > 0)) p.fail("material.eta0", "remixing's shear rate sqrt(T) / l needs eta0 > 0");
-    const Real l = std::sqrt(3 * m.eta0 / (2 * m.eps0));  // gamma_dot = sqrt(T) / l at steady shear
     const Real d = p.real("segregation.grain_diameter");
-    f.remixing_length = p.real("segregation.remixing_coefficient") * d * d / l;
+    const Real area = p.real("segregation.remixing_coefficient") * d * d;  // C_D dbar^2
+    if (shear) {
+      f.remixing_area = area;
+    } else {
+      if (!(m.eta0 > 0)) p.fail("material.eta0", "remixing's shear rate sqrt(T) / l needs eta0 > 0");
+      const Real l = std::sqrt(3 * m.eta0 / (2 * m.eps0));  // gamma_dot = sqrt(T) / l at steady shear
+      f.remixing_length = area / l;
+    }
   }
   return f;
 }

@@ -16,6 +16,8 @@ namespace {
 
 void declare_segregation_common(config::Schema& s, const std::vector<double>& direction) {
   s.section("segregation", "frozen flow: uniform Phi and T prescribed, only phi evolves");
+  s.choice("segregation.law", "temperature", {"temperature", "shear_rate"},
+           "what drives segregation; a frozen flow has no shear rate: temperature only");
   s.real("segregation.S0", 1.5, "segregation constant [s^2/m]").non_negative();
   s.real("segregation.gravity", 9.81, "magnitude of gravity [m/s^2]").positive();
   s.real_list("segregation.gravity_direction", direction, 2, "direction of gravity (normalised by the code)");
@@ -28,6 +30,8 @@ void declare_segregation_common(config::Schema& s, const std::vector<double>& di
 // Fills the parts every segregation scene reads the same way.
 SegregationSetup common_setup(const config::Params& p) {
   SegregationSetup s;
+  if (p.str("segregation.law") != "temperature")
+    p.fail("segregation.law", "the frozen-flow scenes prescribe T and no velocity field: only the temperature law applies");
   s.grid = grid_from(p);
   const auto dir = p.real_list("segregation.gravity_direction");
   const Real norm = std::hypot(dir[0], dir[1]);

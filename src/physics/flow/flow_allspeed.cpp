@@ -165,11 +165,24 @@ void FlowAllSpeedStep<kSeg>::face_accelerations(const Array4& W, const Array4& P
 }
 
 template <bool kSeg>
-void FlowAllSpeedStep<kSeg>::segregation_speeds(const Array4& W) const {
+void FlowAllSpeedStep<kSeg>::segregation_speeds(const Array4& W, const Array4& gamma) const {
   if (!kSeg) return;
   const Grid g = setup_.grid;
   const Real S0 = setup_.S0, gx = setup_.gravity[0], gy = setup_.gravity[1];
   const Array3 Qx = Qx_, Qy = Qy_;
+  if (setup_.segregation_law == SegregationLaw::ShearRate) {
+    const Real S = setup_.shear_rate_coefficient;
+    Real n[2];
+    gravity_direction(setup_, n);
+    const Real nx = n[0], ny = n[1];
+    par_for("allspeed_shear_segregation_speed_x", face_box(g, 0), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+      Qx(k, j, i) = shear_rate_q_n(S, min2(gamma(0, k, j, i - 1), gamma(0, k, j, i)), nx);
+    });
+    par_for("allspeed_shear_segregation_speed_y", face_box(g, 1), KOKKOS_LAMBDA(const int k, const int j, const int i) {
+      Qy(k, j, i) = shear_rate_q_n(S, min2(gamma(0, k, j - 1, i), gamma(0, k, j, i)), ny);
+    });
+    return;
+  }
   par_for("allspeed_segregation_speed_x", face_box(g, 0), KOKKOS_LAMBDA(const int k, const int j, const int i) {
     Qx(k, j, i) = segregation_q_n(S0, min2(W(wT, k, j, i - 1), W(wT, k, j, i)), gx);
   });

@@ -74,8 +74,9 @@ class FlowAllSpeedStep {
   void face_accelerations(const Array4& W, const Array4& P, int p_component) const;
   // The faces' segregation speeds q_n from W's T (the step's start, as the explicit scheme's
   // hyperbolic stage sees it: the T after the viscous and conduction solve is not yet relaxed by the
-  // step's heating and dissipation). Without segregation: nothing.
-  void segregation_speeds(const Array4& W) const;
+  // step's heating and dissipation), or under the shear-rate law from the cells' shear rates gamma
+  // (flow/shear_rate.hpp; empty under the temperature law). Without segregation: nothing.
+  void segregation_speeds(const Array4& W, const Array4& gamma) const;
   // U(m) += scale A over the faces of the set (allspeed_faces.hpp).
   void add_cell_acceleration(const Array4& W, const Array4& U, Real scale, allspeed::FaceSet set) const;
   void explicit_mass_flux(const Array4& W, Real dt) const;  // E_f and b

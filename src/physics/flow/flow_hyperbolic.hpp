@@ -44,6 +44,10 @@ struct FlowFaceFlux {
   Limiter lim;
   Real g[2];
   Real Phi_vacuum, S0;
+  // The shear-rate law: q_n = S gamma_dot_f (g_hat . n) from the cells' shear rates of the step's start.
+  bool shear_law = false;
+  Real S_shear = 0, g_hat[2] = {0, 0};
+  Array4 gamma;  // flow/shear_rate.hpp; empty under the temperature law
   bool wall_lo[2], wall_hi[2];
   bool eb = false;
   Array3 kappa;  // with eb: covered cells (kappa = 0) take no part in reconstruction stencils
@@ -106,8 +110,8 @@ struct FlowFaceFlux {
     if constexpr (kSeg) {
       // Segregation acts only between filled faces; walls carry no flux of phi.
       const Real Phi_f = min2(sl.face.Phi, sr.face.Phi);
-      const Real T_f = min2(sl.face.T, sr.face.T);
-      const Real q_n = segregation_q_n(S0, T_f, gd);
+      const Real q_n = shear_law ? shear_rate_q_n(S_shear, min2(gamma(0, km, jm, im), gamma(0, k, j, i)), g_hat[d])
+                                 : segregation_q_n(S0, min2(sl.face.T, sr.face.T), gd);
       const bool wall = (face == 0 && wall_lo[d]) || (face == n && wall_hi[d]);
       out.v[kSmall] = wall ? Real(0) : segregation_face_flux(f.mass, sl.face.c, sr.face.c, Phi_f, q_n);
     }

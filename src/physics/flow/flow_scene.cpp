@@ -8,6 +8,7 @@
 #include "physics/flow/flow_allspeed.hpp"
 #include "physics/flow/flow_hyperbolic.hpp"
 #include "physics/flow/flow_remixing.hpp"
+#include "physics/flow/shear_rate.hpp"
 #include "physics/flow/flow_viscous.hpp"
 #include "physics/flow/velocity_gradient.hpp"
 #include "physics/ssp_rk.hpp"
@@ -36,7 +37,8 @@ FlowScene<kSeg>::FlowScene(const FlowSetup& setup) : setup_(setup) {
   face_flux_ = make_face_flux_arrays<NV, true>("flow_face_flux", g);
   if (setup.viscous) viscous_ = std::make_unique<FlowViscousSolver>(setup, eb_);
   if (setup.implicit_pressure) allspeed_ = std::make_unique<FlowAllSpeedStep<kSeg>>(setup, eb_);
-  if (kSeg && setup.remixing_length > 0) remixing_ = std::make_unique<FlowRemixing>(setup, eb_);
+  if (kSeg && (setup.remixing_length > 0 || setup.remixing_area > 0)) remixing_ = std::make_unique<FlowRemixing>(setup, eb_);
+  if (shear_law()) gamma_ = Array4("flow_shear_rate", 1, g.nk(), g.nj(), g.ni());
 }
 
 template <bool kSeg>
@@ -107,14 +109,24 @@ void FlowScene<kSeg>::set_covered_primitives() const {
 }
 
 template <bool kSeg>
+void FlowScene<kSeg>::compute_shear_rates() const {
+  update_primitives();
+  if (viscous_) viscous_->fill_velocity_ghosts(W_);  // the viscous boundary values, as local_sources
+  flow::cell_shear_rates(state_.grid, setup_.bc, W_, setup_.Phi_vacuum, eb_.kappa, gamma_);
+}
+
+template <bool kSeg>
 Real FlowScene<kSeg>::stable_dt() const {
   update_primitives();
   if (allspeed_) return allspeed_->stable_dt(W_);
-  const Array4 W = W_;
+  const bool shear = shear_law();
+  if (shear) compute_shear_rates();  // the explicit step's own fastest segregation wave, S gamma_dot
+  const Array4 W = W_, gam = gamma_;
   const Grid g = state_.grid;
   const Material mat = setup_.material;
   const Real S0 = kSeg ? setup_.S0 : Real(0);
   const Real gabs = kmath::sqrt(sqr(setup_.gravity[0]) + sqr(setup_.gravity[1]));
+  const Real S_shear = gabs > 0 ? setup_.shear_rate_coefficient : Real(0);
   // Cut cells below half a cell are stabilised by state redistribution, not by the time step.
   const bool drum = setup_.drum;
   const Array3 kap = eb_.kappa;
@@ -122,7 +134,7 @@ Real FlowScene<kSeg>::stable_dt() const {
   par_reduce("flow_stable_dt", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i, Real& r) {
     if (drum && kap(k, j, i) < Real(0.5)) return;
     const Real cs = safe_sqrt(sound_speed2(W(wPhi, k, j, i), W(wT, k, j, i), W(wC, k, j, i), mat));
-    const Real q = S0 * safe_sqrt(W(wT, k, j, i)) * gabs;  // fastest segregation wave
+    const Real q = shear ? S_shear * gam(0, k, j, i) : S0 * safe_sqrt(W(wT, k, j, i)) * gabs;  // fastest segregation wave
     // A direction with a single cell has no flux differences (its ghosts copy it): no limit from it.
     const Real rx = g.nx > 1 ? (kmath::fabs(W(wUx, k, j, i)) + cs + q) / g.dx : Real(0);
     const Real ry = g.ny > 1 ? (kmath::fabs(W(wUy, k, j, i)) + cs + q) / g.dy : Real(0);
@@ -150,6 +162,10 @@ FlowFaceFlux<kSeg> FlowScene<kSeg>::face_flux() const {
   ff.g[1] = setup_.gravity[1];
   ff.Phi_vacuum = setup_.Phi_vacuum;
   ff.S0 = setup_.S0;
+  ff.shear_law = shear_law();
+  ff.S_shear = setup_.shear_rate_coefficient;
+  gravity_direction(setup_, ff.g_hat);
+  ff.gamma = gamma_;
   for (int d = 0; d < 2; ++d) {  // with a drum the plane boundaries lie in covered cells
     ff.wall_lo[d] = !setup_.drum && setup_.bc.lo[d] == BoundaryKind::Wall;
     ff.wall_hi[d] = !setup_.drum && setup_.bc.hi[d] == BoundaryKind::Wall;
@@ -274,13 +290,14 @@ void FlowScene<kSeg>::clamp_small_in_vacuum(const Array4& U) const {
 
 template <bool kSeg>
 void FlowScene<kSeg>::advance(Real dt) {
+  if (shear_law()) compute_shear_rates();  // the step's start: its segregation speeds and remixing
   if (allspeed_) advance_implicit_pressure(dt);
   else advance_hyperbolic(dt);
   if (remixing_) {  // split: its own substeps on the step's end Phi and T (flow_remixing.hpp)
     ScopedPhase phase("remixing");
-    const int n = remixing_->substeps(state_.U, dt);
+    const int n = remixing_->substeps(state_.U, dt, gamma_);
     for (int s = 0; s < n; ++s) {
-      remixing_->substep(state_.U, dt / n);
+      remixing_->substep(state_.U, dt / n, gamma_);
       fill(state_.U);
     }
     stats_.remixing_substeps = n;
@@ -302,7 +319,7 @@ void FlowScene<kSeg>::advance_implicit_pressure(Real dt) {
   as.prepare_pressure(W_);
   as.classify_faces(W_, as.pressure(), 0, dt);
   as.face_accelerations(W_, as.pressure(), 0);  // A^n
-  as.segregation_speeds(W_);
+  as.segregation_speeds(W_, gamma_);
   if (!viscous_) {
     as.add_cell_acceleration(W_, U, dt, allspeed::FaceSet::Explicit);
     fill(U);

@@ -79,6 +79,11 @@ class FlowScene final : public Scene {
   void clamp_small_in_vacuum(const Array4& U) const;  // phi into [0, Phi] where Phi < Phi_vacuum
   void advance_hyperbolic(Real dt);         // explicit pressure: HLLC, SSP-RK2
   void advance_implicit_pressure(Real dt);  // implicit pressure: flow_allspeed.hpp (with the viscous solve)
+  // The cells' shear rates of the current state into shear_rate() (flow/shear_rate.hpp; the shear-
+  // rate segregation law only): the segregation speeds and the remixing of the step read them.
+  void compute_shear_rates() const;
+  const Array4& shear_rate() const { return gamma_; }  // empty under the temperature law
+  bool shear_law() const { return kSeg && setup_.segregation_law == SegregationLaw::ShearRate; }
 
  private:
   FlowSetup setup_;
@@ -86,9 +91,10 @@ class FlowScene final : public Scene {
   Array4 U0_, dUdt_;
   FaceFluxArrays face_flux_;  // each open face's flux and its two hydrostatic corrections
   mutable Array4 W_;
+  Array4 gamma_;  // the cells' shear rates (shear-rate law only)
   std::unique_ptr<FlowViscousSolver> viscous_;
   std::unique_ptr<FlowAllSpeedStep<kSeg>> allspeed_;  // with setup.implicit_pressure
-  std::unique_ptr<FlowRemixing> remixing_;            // with segregation and setup.remixing_length > 0
+  std::unique_ptr<FlowRemixing> remixing_;            // with segregation and remixing_length or remixing_area > 0
   EBGeometry eb_;
   std::unique_ptr<StateRedistribution> srd_;
   FlowStepStats stats_;

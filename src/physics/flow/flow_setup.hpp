@@ -11,6 +11,8 @@ namespace gf {
 
 enum class ViscousStress : int { Symmetric = 0, Gradient = 1 };
 enum class WallSlip : int { NoSlip = 0, FreeSlip = 1 };
+// What sets the segregation speed (kernels/segregation.hpp): sqrt(T) (MODEL.md) or the shear rate.
+enum class SegregationLaw : int { Temperature = 0, ShearRate = 1 };
 
 struct FlowSetup {
   Grid grid;
@@ -51,9 +53,19 @@ struct FlowSetup {
   Real wall_friction_coefficient = 0.5;
   // Segregation (compiled in only when the scene asks for it).
   bool segregation = false;
-  Real S0 = 1.5;
-  // Diffusive remixing D = remixing_length sqrt(T) (kernels/segregation.hpp); 0: none.
+  SegregationLaw segregation_law = SegregationLaw::Temperature;
+  Real S0 = 1.5;                            // temperature law: q = S0 sqrt(T) |g|
+  Real shear_rate_coefficient = 3.6044e-4;  // shear-rate law: q = S gamma_dot, S [m]
+  // Diffusive remixing (kernels/segregation.hpp), 0: none. Temperature law: D = remixing_length
+  // sqrt(T); shear-rate law: D = remixing_area gamma_dot (C_D dbar^2 [m^2]).
   Real remixing_length = 0;
+  Real remixing_area = 0;
 };
+
+// g / |g| (0 without gravity): the direction the shear-rate law segregates along.
+inline void gravity_direction(const FlowSetup& s, Real (&n)[2]) {
+  const Real gabs = kmath::sqrt(s.gravity[0] * s.gravity[0] + s.gravity[1] * s.gravity[1]);
+  for (int d = 0; d < 2; ++d) n[d] = gabs > 0 ? s.gravity[d] / gabs : Real(0);
+}
 
 }  // namespace gf

@@ -130,6 +130,31 @@ TEST(Tumbler, CoarsestDrumForTwoSecondsStaysBoundedConservativeAndDragged) {
   for (const char* pressure : kSchemes) expect_dragged_drum(pressure, 16, 2.0);
 }
 
+// The shear-rate segregation law with its remixing (as cases/tumbler-shear-rate.toml sets them, but
+// segregating 28x faster than 2 mm / 4 mm beads: S = 1 cm, so that the flowing layer sorts within the
+// first 2 s) on the coarsest drum with either pressure step: bounds every step, mass and small mass to
+// 1e-12, and c leaves 0.5 in the bed while the bed still turns with the drum.
+TEST(Tumbler, ShearRateLawStaysBoundedConservativeAndSegregates) {
+  for (const char* pressure : kSchemes) {
+    SCOPED_TRACE(pressure);
+    auto sp = build_tumbler({pressure, "grid.nx=16", "grid.ny=16", "segregation.law=shear_rate",
+                             "segregation.shear_rate_coefficient=0.01", "segregation.remixing=true",
+                             "segregation.grain_diameter=0.003"});
+    auto& s = dynamic_cast<Tumbler&>(*sp);
+    run_bounded_and_conservative(s, 2.0);
+    if (::testing::Test::HasFatalFailure()) return;
+    s.update_primitives();
+    const std::vector<double> Phi = gf::interior_to_host(s.state().grid, s.primitives(), gf::flow::wPhi);
+    const std::vector<double> c = gf::interior_to_host(s.state().grid, s.primitives(), gf::flow::wC);
+    double dev = 0;
+    for (size_t k = 0; k < c.size(); ++k)
+      if (Phi[k] > 0.5) dev = std::max(dev, std::abs(c[k] - 0.5));
+    std::printf("tumbler 16x16 shear-rate law, %s, 2 s: max |c - 0.5| %.3f in the bed\n", pressure, dev);
+    EXPECT_GT(dev, 0.01);  // the law acts at all (the explicit drum starts flowing later: it sorts least)
+    EXPECT_NEAR(deep_bed_speed_ratio(s), 1.0, 0.1);
+  }
+}
+
 // Coulomb wall: without friction (mu = 0) the drum slides past the bed, which stays at rest; with
 // mu = 0.5 the traction needed to spin the bed up (within 0.1 s) is far below mu p, so it sticks like no-slip.
 // Bounds and conservation as for no-slip.

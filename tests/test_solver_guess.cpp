@@ -172,11 +172,15 @@ TEST_F(SolverGuessTest, ExtrapolatedStartIsCheaperAndCloserToTheReference) {
 // costs its spin-up).
 class SolverMemoryTest : public gf::test::TempDirTest {};
 
-TEST_F(SolverMemoryTest, RestartedFlowRunIsBitwiseTheUnbrokenOne) {
-  const std::vector<std::string> grid = {"grid.nx=16", "grid.ny=16"};
-  auto unbroken = build_tumbler(grid);
+namespace {
+
+// The 16x16 tumbler with the overrides `sets`: checkpointed after 200 steps and continued 10, it is
+// bitwise the unbroken run; restored with the memory dropped it differs, within the tolerance.
+void expect_restart_is_bitwise(std::vector<std::string> sets, const std::string& dir) {
+  sets.insert(sets.end(), {"grid.nx=16", "grid.ny=16"});
+  auto unbroken = build_tumbler(sets);
   for (int n = 0; n < 200; ++n) unbroken->advance(unbroken->stable_dt());
-  const std::string mid = (dir_ / "mid.h5").string();
+  const std::string mid = dir + "/mid.h5";
   gf::write_checkpoint(mid, *unbroken, gf::LoopState{}, "");
   std::vector<Real> dts;
   for (int n = 0; n < 10; ++n) {
@@ -186,7 +190,7 @@ TEST_F(SolverMemoryTest, RestartedFlowRunIsBitwiseTheUnbrokenOne) {
   const gf::Checkpoint c = gf::read_checkpoint(mid);
   EXPECT_EQ(c.memory.fields.size(), 4u);  // velocity and temperature rates, last and before
   auto continued = [&](const gf::Checkpoint& ck) {
-    auto s = build_tumbler(grid);
+    auto s = build_tumbler(sets);
     gf::restore_checkpoint(*s, ck, "test");
     for (const Real dt : dts) s->advance(dt);
     return host_state(*s);
@@ -201,4 +205,13 @@ TEST_F(SolverMemoryTest, RestartedFlowRunIsBitwiseTheUnbrokenOne) {
   std::printf("restart without the solver memory: max |U - U_unbroken| = %.2e\n", d);
   EXPECT_GT(d, 0);
   EXPECT_LT(d, 1e-6);
+}
+
+}  // namespace
+
+TEST_F(SolverMemoryTest, RestartedFlowRunIsBitwiseTheUnbrokenOne) { expect_restart_is_bitwise({}, dir_.string()); }
+
+// The shear-rate law's shear rates come from the state alone: a restart is bitwise too.
+TEST_F(SolverMemoryTest, RestartedShearRateLawRunIsBitwiseTheUnbrokenOne) {
+  expect_restart_is_bitwise({"segregation.law=shear_rate", "segregation.remixing=true"}, dir_.string());
 }

@@ -166,6 +166,10 @@ std::vector<io::FieldData> FlowScene<kSeg>::output_fields() const {
   out.push_back({"p", 1, interior_to_host(g, W, wP)});
   out.push_back({"Phimax", 1, interior_to_host(g, pm)});
   if (setup_.drum) out.push_back({"volume_fraction", 1, interior_to_host(g, eb_.kappa)});
+  if (shear_law()) {  // the shear rate the next step segregates with (shear-rate law only)
+    compute_shear_rates();
+    out.push_back({"shear_rate", 1, interior_to_host(g, gamma_, 0)});
+  }
   return out;
 }
 

@@ -55,7 +55,7 @@ struct FlowSetup {
   bool segregation = false;
   SegregationLaw segregation_law = SegregationLaw::Temperature;
   Real S0 = 1.5;                            // temperature law: q = S0 sqrt(T) |g|
-  Real shear_rate_coefficient = 3.6044e-4;  // shear-rate law: q = S gamma_dot, S [m]
+  Real shear_rate_coefficient = 3.604365338911716e-4;  // shear-rate law: q = S gamma_dot, S [m] (0.26 d_s ln 2, d_s = 2 mm)
   // Diffusive remixing (kernels/segregation.hpp), 0: none. Temperature law: D = remixing_length
   // sqrt(T); shear-rate law: D = remixing_area gamma_dot (C_D dbar^2 [m^2]).
   Real remixing_length = 0;

@@ -43,7 +43,7 @@ if wants asan; then
   # the sanitizers they would take most of CI's time and exercise no code the short tests do not.
   (cd "$here/build-asan" &&
     UBSAN_OPTIONS="print_stacktrace=1" ctest -j"$jobs" --output-on-failure --timeout 900 \
-      -E '^(Tumbler|FlowLithostatic|FlowSettledBed|FlowFloors|FlowSegregation|FlowDamBreak|FlowShear.Starting|Advection.SecondOrder|DrumFlow.DefaultDrum)')
+      -E '^(Tumbler|FlowLithostatic|FlowSettledBed|FlowFloors|FlowSegregation|FlowDamBreak|FlowShear.Starting|Advection.SecondOrder|DrumFlow.DefaultDrum|ShearRateLaw.Steady)')
 fi
 
 if wants fuzz; then

@@ -24,7 +24,7 @@ add_dependencies(granflow_tests granflow)
 # (PRE_TEST), not at build time: a CUDA build without a GPU still links.
 set(GRANFLOW_TEST_ENV "OMP_NUM_THREADS=1;OMP_PROC_BIND=false")
 set(GRANFLOW_LONG_TESTS
-    "Tumbler.*:FlowLithostatic.*:FlowSettledBed.*:FlowFloors.*:FlowSegregation.*:FlowDamBreak.*:FlowShear.*:FlowRemixing.*:Advection.*:Extreme.*:RestartTest.*:SolverGuessTest.*:FlowViscous.*:AllSpeedLithostatic.*:AllSpeedDrum.*:KillTest.*")
+    "Tumbler.*:FlowLithostatic.*:FlowSettledBed.*:FlowFloors.*:FlowSegregation.*:FlowDamBreak.*:FlowShear.*:FlowRemixing.*:Advection.*:Extreme.*:RestartTest.*:SolverGuessTest.*:FlowViscous.*:AllSpeedLithostatic.*:AllSpeedDrum.*:KillTest.*:ShearRateLaw.*")
 gtest_discover_tests(granflow_tests DISCOVERY_TIMEOUT 60 DISCOVERY_MODE PRE_TEST TEST_FILTER "${GRANFLOW_LONG_TESTS}"
                      PROPERTIES ENVIRONMENT "${GRANFLOW_TEST_ENV}" TIMEOUT 900 LABELS long COST 1000)
 gtest_discover_tests(granflow_tests DISCOVERY_TIMEOUT 60 DISCOVERY_MODE PRE_TEST TEST_FILTER "-${GRANFLOW_LONG_TESTS}"

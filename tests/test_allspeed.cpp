@@ -193,6 +193,23 @@ TEST(AllSpeedFaces, ARestingSkinRestsOnTheRowThatCarriesIt) {
   EXPECT_EQ(B, gf::explicit_face_push_right(Pr, half_row, pf, g, h));
 }
 
+// What sets the step: in the explicit scheme the sound speed of the floor row (the densest cells:
+// the largest G), in the implicit one at rest only the round-off of the net acceleration.
+TEST(AllSpeedLithostatic, StepLimitNamesTheFloorSoundExplicitAndNothingImplicitAtRest) {
+  const std::vector<std::string> sets = {"initial.state=equilibrium"};
+  auto e = build("lithostatic", sets);
+  const double dt_explicit = e->stable_dt();
+  const gf::StepLimit le = e->step_limit();
+  EXPECT_EQ(le.reason, gf::StepReason::Sound);
+  EXPECT_EQ(le.j, 0);
+  EXPECT_GE(le.i, 0);
+  std::vector<std::string> imp = sets;
+  imp.push_back("flow.pressure=implicit");
+  auto s = build("lithostatic", imp);
+  EXPECT_GT(s->stable_dt(), 1e4 * dt_explicit);
+  EXPECT_EQ(s->step_limit().reason, gf::StepReason::Acceleration);
+}
+
 // The discrete lithostatic state (flow_case.cpp; the explicit scheme's too) stays at rest at 100x
 // the explicit step.
 TEST(AllSpeedLithostatic, RestsAtAHundredTimesTheExplicitStep) {

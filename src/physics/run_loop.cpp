@@ -25,6 +25,8 @@ std::vector<std::string> history_columns(const Scene& scene) {
   std::vector<std::string> c = {"time", "step", "dt", "total_mass", "total_small_mass", "kinetic_energy", "max_T",
                                 "wall_s"};
   for (const auto& e : scene.extra_columns()) c.push_back(e);
+  // What set the step (StepReason's number, physics/step_limit.hpp) and its interior cell (-1: none).
+  for (const char* e : {"dt_limit", "dt_limit_i", "dt_limit_j"}) c.push_back(e);
   return c;
 }
 
@@ -41,15 +43,18 @@ std::string when(const State& st) {
 class Progress {
  public:
   explicit Progress(bool enabled) : enabled_(enabled), tty_(isatty(2) != 0) {}
-  void show(double t, double t_end, long long step, double dt, double wall, bool force) {
+  void show(double t, double t_end, long long step, double dt, const StepLimit& why, double wall, bool force) {
     if (!enabled_) return;
     const double since = wall - last_;
     if (!force && since < (tty_ ? 0.5 : 10.0)) return;
     last_ = wall;
     const double frac = t_end > 0 ? t / t_end : 1;
     const double left = frac > 0 ? wall * (1 - frac) / frac : 0;
-    std::fprintf(stderr, "%st = %.4g / %.4g s  step %lld  dt %.3e s  wall %.1f s  left ~%.0f s%s", tty_ ? "\r" : "",
-                 t, t_end, step, dt, wall, left, tty_ ? "   " : "\n");
+    char cell[48] = "";
+    if (why.i >= 0) std::snprintf(cell, sizeof cell, " at i = %d, j = %d", why.i, why.j);
+    std::fprintf(stderr, "%st = %.4g / %.4g s  step %lld  dt %.3e s (%s%s)  wall %.1f s  left ~%.0f s%s",
+                 tty_ ? "\r" : "", t, t_end, step, dt, step_reason_name(why.reason), cell, wall, left,
+                 tty_ ? "   " : "\n");
     if (force && tty_) std::fprintf(stderr, "\n");
   }
 
@@ -100,6 +105,7 @@ RunSummary run_scene(Scene& scene, const RunControl& ctl) {
 
   std::unique_ptr<io::XdmfSeries> xdmf;
   std::unique_ptr<io::History> history;
+  StepLimit limit;  // what set the last step
   auto write_output = [&](double dt) {
     if (!ctl.write_output || loop.last_written_step == st.step) return;
     ScopedPhase phase("output");
@@ -107,6 +113,7 @@ RunSummary run_scene(Scene& scene, const RunControl& ctl) {
     std::vector<double> row = {st.time, double(st.step), dt, d.total_mass, d.total_small, d.kinetic_energy, d.max_T,
                                wall()};
     for (double v : scene.extra_values()) row.push_back(v);
+    for (int v : {int(limit.reason), limit.i, limit.j}) row.push_back(double(v));
     const io::Snapshot snap = snapshot_of(scene);
     const std::string file = snapshot_name(ctl.case_name, loop.snapshot_index);
     io::write_snapshot(ctl.out_dir + "/" + file, snap);
@@ -191,11 +198,14 @@ RunSummary run_scene(Scene& scene, const RunControl& ctl) {
   Progress progress(ctl.progress);
   double dt = loop.last_dt;
   while (st.time < ctl.t_end - eps_t && (ctl.max_steps < 0 || st.step < ctl.max_steps)) {
-    dt = std::min(scene.stable_dt(), ctl.dt_max);
+    const double stable = scene.stable_dt();
+    limit = scene.step_limit();
+    if (ctl.dt_max < stable) limit = {StepReason::DtMax};
+    dt = std::min(stable, ctl.dt_max);
     if (!(dt > 0) || !std::isfinite(dt)) throw failure("time step collapsed to " + io::format_double(dt) + " s");
     // Land exactly on output times and the end time; avoid a sliver step just before them.
     const double target = std::min(loop.next_output, ctl.t_end);
-    if (st.time + dt > target - 1e-3 * dt) dt = target - st.time;
+    if (st.time + dt > target - 1e-3 * dt) dt = target - st.time;  // the limit still says what set the step
     in_step = true;
     // A step that goes bad (non-finite, a bound, a solver that did not converge) is taken again from
     // the last good state with half the step, up to step_retries times; then the run fails.
@@ -234,7 +244,7 @@ RunSummary run_scene(Scene& scene, const RunControl& ctl) {
       while (loop.next_checkpoint <= st.time + eps_t) loop.next_checkpoint += ctl.checkpoint_interval;
       write_checkpoint_now();
     }
-    progress.show(st.time, ctl.t_end, st.step, dt, wall(), false);
+    progress.show(st.time, ctl.t_end, st.step, dt, limit, wall(), false);
     if (const int sig = stop_signal()) {  // asked to stop: keep this step's state, say how to go on
       std::string text = std::string("stopped by ") + signal_name(sig) + " at " + when(st);
       if (ctl.write_output) {
@@ -250,7 +260,7 @@ RunSummary run_scene(Scene& scene, const RunControl& ctl) {
   }
   write_output(dt);  // the final state is always kept (a no-op if this step was just written)
   write_checkpoint_now();  // so a finished or step-limited run can be continued
-  progress.show(st.time, ctl.t_end, st.step, dt, wall(), true);
+  progress.show(st.time, ctl.t_end, st.step, dt, limit, wall(), true);
   sum.final = scene.diagnostics();
   sum.wall_seconds = wall();
   sum.cell_updates_per_second = sum.wall_seconds > 0 ? double(sum.steps) * double(grid.cells()) / sum.wall_seconds : 0;

@@ -9,6 +9,7 @@
 
 #include "io/snapshot.hpp"
 #include "mesh/fields.hpp"
+#include "physics/step_limit.hpp"
 
 namespace gf {
 
@@ -36,6 +37,8 @@ class Scene {
  public:
   virtual ~Scene() = default;
   virtual Real stable_dt() const = 0;  // the largest step the scheme allows now
+  // What set the last stable_dt(): the cell and the reason (None where the scene does not say).
+  virtual StepLimit step_limit() const { return {}; }
   virtual void advance(Real dt) = 0;   // one step of size dt (dt <= stable_dt())
   virtual Diagnostics diagnostics() const = 0;
   virtual std::vector<io::FieldData> output_fields() const = 0;

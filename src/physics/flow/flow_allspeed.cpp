@@ -52,7 +52,7 @@ FlowAllSpeedStep<kSeg>::FlowAllSpeedStep(const FlowSetup& setup, const EBGeometr
 }
 
 template <bool kSeg>
-Real FlowAllSpeedStep<kSeg>::stable_dt(const Array4& W) const {
+Real FlowAllSpeedStep<kSeg>::stable_dt(const Array4& W, StepLimit& limit) const {
   classify_faces(W, W, wP, 0);  // every face explicit: gravity on the mean, never less
   face_accelerations(W, W, wP);
   const Grid g = setup_.grid;
@@ -66,8 +66,9 @@ Real FlowAllSpeedStep<kSeg>::stable_dt(const Array4& W) const {
   // theirs. At rest at t = 0, a drum at 10 rev/s took 2e-2 s steps (0.06 m of wall travel, 10 cells)
   // and emptied a cut cell.
   const Real wall_speed = setup_.drum ? kmath::fabs(setup_.omega) * setup_.drum_wall.R : Real(0);
-  Real rate = 0;
-  par_reduce("allspeed_stable_dt", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i, Real& r) {
+  RateLoc::value_type rate;
+  par_reduce("allspeed_stable_dt", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i,
+                                                               RateLoc::value_type& r) {
     const Real Phi = W(wPhi, k, j, i);
     if (!(Phi > vac)) return;
     if (pf.volume(k, j, i) < Real(0.5)) return;  // small cut cells: state redistribution of the update
@@ -79,8 +80,10 @@ Real FlowAllSpeedStep<kSeg>::stable_dt(const Array4& W) const {
     const Real ck = compress_G(Phi, phimax(W(wC, k, j, i), mat.packing)) * safe_sqrt(T);
     // The speed the cell reaches within the step: |u| + dt |A| / Phi. Solve dt (s + dt a) = cfl.
     const Real uw = pf.volume(k, j, i) < 1 ? wall_speed : Real(0);
-    const Real s = (g.nx > 1 ? (max2(kmath::fabs(W(wUx, k, j, i)), uw) + ck) / g.dx : Real(0)) +
-                   (g.ny > 1 ? (max2(kmath::fabs(W(wUy, k, j, i)), uw) + ck) / g.dy : Real(0));
+    const Real ux = kmath::fabs(W(wUx, k, j, i)), uy = kmath::fabs(W(wUy, k, j, i));
+    const Real hx = g.nx > 1 ? 1 / g.dx : Real(0), hy = g.ny > 1 ? 1 / g.dy : Real(0);
+    const Real s_flow = max2(ux, uw) * hx + max2(uy, uw) * hy, s_sound = ck * (hx + hy);
+    const Real s = (g.nx > 1 ? (max2(ux, uw) + ck) / g.dx : Real(0)) + (g.ny > 1 ? (max2(uy, uw) + ck) / g.dy : Real(0));
     // A dilute cell may end pressureless, and then only its own content and the pressure of the
     // cell it rests on hold against gravity's explicit part (at most 2 |g_d| Phi dt^2 / h,
     // kernels/allspeed.hpp). With nothing dense below it (along g's main axis) that is free fall,
@@ -100,9 +103,16 @@ Real FlowAllSpeedStep<kSeg>::stable_dt(const Array4& W) const {
     ax = dilute ? fall * kmath::fabs(gx) : kmath::fabs(ax) / Phi;
     ay = dilute ? fall * kmath::fabs(gy) : kmath::fabs(ay) / Phi;
     const Real a = (g.nx > 1 ? ax / g.dx : Real(0)) + (g.ny > 1 ? ay / g.dy : Real(0));
-    r = max2(r, Real(0.5) * (s + kmath::sqrt(s * s + 4 * cfl * a)));
-  }, Kokkos::Max<Real>(rate));
-  return rate > 0 ? cfl / rate : Real(1e30);
+    // The reason: the largest of the three parts (the flow's, the kinetic sound's, the acceleration's).
+    const Real s_acc = kmath::sqrt(cfl * a);
+    const StepReason why = s_acc > max2(s_flow, s_sound) ? StepReason::Acceleration
+                           : s_sound > s_flow            ? StepReason::KineticSound
+                           : uw > max2(ux, uy)           ? StepReason::WallSpeed
+                                                         : StepReason::Advection;
+    offer_rate(r, g, k, j, i, Real(0.5) * (s + kmath::sqrt(s * s + 4 * cfl * a)), why);
+  }, RateLoc(rate));
+  limit = decode_step_limit(g, rate);
+  return rate.val > 0 ? cfl / rate.val : Real(1e30);
 }
 
 template <bool kSeg>

@@ -43,6 +43,7 @@
 #include "mesh/embedded_boundary.hpp"
 #include "physics/flow/allspeed_faces.hpp"
 #include "physics/flow/flow_setup.hpp"
+#include "physics/step_limit.hpp"
 #include "solvers/cell_operator.hpp"
 #include "solvers/multigrid.hpp"
 #include "solvers/pcg.hpp"
@@ -64,7 +65,8 @@ class FlowAllSpeedStep {
 
   // The stable step: CFL on |u| and on the speed the net acceleration A (from the primitives'
   // pressure) adds within the step (segregation takes substeps of its own). W: primitives with ghosts.
-  Real stable_dt(const Array4& W) const;
+  // limit: the cell and the part of its rate that set the step.
+  Real stable_dt(const Array4& W, StepLimit& limit) const;
 
   // Stages (see above). W always holds the primitives of U with ghosts filled.
   // Which faces the pressure solve takes at step dt (Mx_, My_; kernels/allspeed.hpp), from the

@@ -109,7 +109,7 @@ void FlowScene<kSeg>::set_covered_primitives() const {
 template <bool kSeg>
 Real FlowScene<kSeg>::stable_dt() const {
   update_primitives();
-  if (allspeed_) return allspeed_->stable_dt(W_);
+  if (allspeed_) return allspeed_->stable_dt(W_, limit_);
   const Array4 W = W_;
   const Grid g = state_.grid;
   const Material mat = setup_.material;
@@ -118,8 +118,9 @@ Real FlowScene<kSeg>::stable_dt() const {
   // Cut cells below half a cell are stabilised by state redistribution, not by the time step.
   const bool drum = setup_.drum;
   const Array3 kap = eb_.kappa;
-  Real rate = 0;
-  par_reduce("flow_stable_dt", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i, Real& r) {
+  RateLoc::value_type rl;
+  par_reduce("flow_stable_dt", g.interior(), KOKKOS_LAMBDA(const int k, const int j, const int i,
+                                                           RateLoc::value_type& r) {
     if (drum && kap(k, j, i) < Real(0.5)) return;
     const Real cs = safe_sqrt(sound_speed2(W(wPhi, k, j, i), W(wT, k, j, i), W(wC, k, j, i), mat));
     const Real q = S0 * safe_sqrt(W(wT, k, j, i)) * gabs;  // fastest segregation wave
@@ -127,8 +128,12 @@ Real FlowScene<kSeg>::stable_dt() const {
     const Real rx = g.nx > 1 ? (kmath::fabs(W(wUx, k, j, i)) + cs + q) / g.dx : Real(0);
     const Real ry = g.ny > 1 ? (kmath::fabs(W(wUy, k, j, i)) + cs + q) / g.dy : Real(0);
     const Real ri = rx + ry;
-    r = max2(r, ri);
-  }, Kokkos::Max<Real>(rate));
+    const Real u = max2(kmath::fabs(W(wUx, k, j, i)), kmath::fabs(W(wUy, k, j, i)));
+    offer_rate(r, g, k, j, i, ri, cs >= max2(u, q) ? StepReason::Sound : q > u ? StepReason::Segregation
+                                                                                 : StepReason::Advection);
+  }, RateLoc(rl));
+  const Real rate = max2(rl.val, Real(0));
+  limit_ = decode_step_limit(g, rl);
   // Gravity accelerates the flow during the step: a pressureless bed at rest (T = 0, Phi <= Phi0) has no
   // wave speed at all, and without this term its first step would be unbounded. Choose dt so that
   // dt (rate + dt a) = cfl, a = sum_d |g_d| / h_d: the CFL number still holds for the speed |u| + |g| dt
@@ -136,6 +141,7 @@ Real FlowScene<kSeg>::stable_dt() const {
   const Real a = (g.nx > 1 ? kmath::fabs(setup_.gravity[0]) / g.dx : Real(0)) +
                  (g.ny > 1 ? kmath::fabs(setup_.gravity[1]) / g.dy : Real(0));
   const Real rate_eff = Real(0.5) * (rate + kmath::sqrt(rate * rate + 4 * setup_.cfl * a));
+  if (setup_.cfl * a > rate * rate) limit_ = {StepReason::Gravity};  // gravity's part is the larger
   return rate_eff > 0 ? setup_.cfl / rate_eff : Real(1e30);
 }
 

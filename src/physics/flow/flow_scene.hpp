@@ -42,6 +42,7 @@ class FlowScene final : public Scene {
   void set_primitives(const Array4& W);
 
   Real stable_dt() const override;
+  StepLimit step_limit() const override { return limit_; }
   void advance(Real dt) override;
   Diagnostics diagnostics() const override;
   std::vector<io::FieldData> output_fields() const override;
@@ -92,6 +93,7 @@ class FlowScene final : public Scene {
   EBGeometry eb_;
   std::unique_ptr<StateRedistribution> srd_;
   FlowStepStats stats_;
+  mutable StepLimit limit_;  // what set the last stable_dt()
   std::function<ErrorNorms(const FlowScene&)> exact_error_;
 };
 

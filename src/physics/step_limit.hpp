@@ -46,9 +46,8 @@ using RateLoc = Kokkos::MaxLoc<Real, int>;
 KOKKOS_INLINE_FUNCTION void offer_rate(RateLoc::value_type& acc, const Grid& g, const int k, const int j,
                                        const int i, const Real rate, const StepReason reason) {
   if (!(rate > acc.val)) return;
-  const Box b = g.interior();
-  acc.val = rate;
-  acc.loc = (((k - b.kl) * g.ny + (j - b.jl)) * g.nx + (i - b.il)) * kStepReasons + int(reason);
+  acc.val = rate;  // interior indices from the grid's ghost widths (Grid::interior() is host code)
+  acc.loc = (((k - g.ngz()) * g.ny + (j - g.ng)) * g.nx + (i - g.ng)) * kStepReasons + int(reason);
 }
 
 // The reduction's result: which cell and why (None where no cell offered a positive rate).
